@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.20)
+project(crackle VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Header-only C++20 discrete element method for bonded particles")
+
+# Examples and benches are useless unoptimised: Release unless told otherwise.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CRACKLE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+option(CRACKLE_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
+option(CRACKLE_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(CRACKLE_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
+option(CRACKLE_OPENMP "Use OpenMP threads in the step loops" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+if(CRACKLE_OPENMP)
+  find_package(OpenMP)
+endif()
+
+add_library(crackle INTERFACE)
+add_library(crackle::crackle ALIAS crackle)
+target_compile_features(crackle INTERFACE cxx_std_20)
+target_include_directories(crackle INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(crackle INTERFACE Eigen3::Eigen fmt::fmt)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(crackle INTERFACE OpenMP::OpenMP_CXX)
+endif()
+
+# Warnings for our own targets only, not pushed onto downstream users.
+add_library(crackle_warnings INTERFACE)
+target_compile_options(crackle_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+if(CRACKLE_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(DIRECTORY include/crackle DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS crackle EXPORT crackleTargets)
+  install(EXPORT crackleTargets NAMESPACE crackle:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/crackle)
+  configure_package_config_file(cmake/crackleConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/crackleConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/crackle)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/crackleConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/crackleConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/crackleConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/crackle)
+endif()
+
+if(CRACKLE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(CRACKLE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(CRACKLE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

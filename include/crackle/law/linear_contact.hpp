@@ -1,0 +1,103 @@
+#pragma once
+// Linear contact with Coulomb friction (paper Eqs 1-4): normal and shear springs of the
+// two particles in series; the normal force follows the overlap, the shear force is
+// incremental and capped at friction x normal force. No tension: separated pairs carry
+// nothing and forget their shear history.
+#include "crackle/core/error.hpp"
+#include "crackle/law/concepts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace crackle::law {
+
+// Per-particle (per-phase) contact properties, as PFC's ball kn, ks and friction.
+struct ContactMaterial {
+    double kn = 0.0;        // N/m, this particle's normal spring
+    double ks = 0.0;        // N/m, this particle's shear spring
+    double friction = 0.5;  // Coulomb coefficient
+};
+
+// Springs in series (Eqs 3-4).
+inline double series_stiffness(double a, double b) { return (a > 0.0 && b > 0.0) ? a * b / (a + b) : 0.0; }
+
+struct LinearContact {
+    static constexpr PairSource source = PairSource::contacts;
+    static constexpr bool produces_torque = true;
+    static constexpr bool can_break = false;
+    static constexpr const char* name = "linear_contact";
+
+    struct Params {
+        double kn;        // pair stiffnesses after the series rule
+        double ks;
+        double friction;  // smaller of the two particles' coefficients
+    };
+    struct State {
+        double normal_force = 0.0;  // compression positive, kept for energy and output
+        double shear_force = 0.0;   // along the tangent (2D); on particle j
+        bool sliding = false;
+    };
+
+    // Material of each phase id; a phase without an entry gets `fallback`.
+    std::vector<ContactMaterial> materials;
+
+    LinearContact() = default;
+    explicit LinearContact(ContactMaterial all) : materials{validated(all)} {}
+
+    void set_material(std::uint16_t phase, ContactMaterial m) {
+        if (materials.size() <= phase) materials.resize(phase + 1, materials.empty() ? m : materials.front());
+        materials[phase] = validated(m);
+    }
+    const ContactMaterial& material(std::uint16_t phase) const {
+        if (materials.empty()) throw InvalidArgument("LinearContact: no contact material set (call set_material)");
+        return materials[phase < materials.size() ? phase : 0];
+    }
+
+    Params make_params(const PairContext& c) const {
+        const auto& a = material(c.phase_i);
+        const auto& b = material(c.phase_j);
+        return {series_stiffness(a.kn, b.kn), series_stiffness(a.ks, b.ks), std::min(a.friction, b.friction)};
+    }
+
+    template <int D>
+    PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
+        static_assert(D == 2, "LinearContact: 3D needs a rotated shear vector; only 2D is implemented");
+        PairResult<D> r;
+        if (g.gap >= 0.0) {
+            s = State{};
+            return r;
+        }
+        const Vec<2> t = tangent_of(g.normal);
+        const double fn = -p.kn * g.gap;  // compression positive
+        double fs = s.shear_force - p.ks * g.relative_velocity.dot(t) * g.dt;
+        const double limit = p.friction * fn;
+        s.sliding = std::abs(fs) > limit;
+        if (s.sliding) fs = std::copysign(limit, fs);
+        s.normal_force = fn;
+        s.shear_force = fs;
+        r.force_on_j = fn * g.normal + fs * t;
+        return r;
+    }
+
+    PairStiffness stiffness(const Params& p, const State&) const { return {p.kn, p.ks, 0.0}; }
+
+    // Energy in the springs now; zero for a separated pair (its state is reset).
+    double strain_energy(const Params& p, const State& s) const {
+        const double en = p.kn > 0.0 ? 0.5 * s.normal_force * s.normal_force / p.kn : 0.0;
+        const double es = p.ks > 0.0 ? 0.5 * s.shear_force * s.shear_force / p.ks : 0.0;
+        return en + es;
+    }
+
+private:
+    static ContactMaterial validated(ContactMaterial m) {
+        require_non_negative("contact kn", m.kn);
+        require_non_negative("contact ks", m.ks);
+        require_non_negative("contact friction", m.friction);
+        return m;
+    }
+};
+
+static_assert(PairLaw<LinearContact, 2>);
+
+}  // namespace crackle::law
