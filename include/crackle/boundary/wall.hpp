@@ -1,0 +1,47 @@
+#pragma once
+// Rigid, frictionless planar walls. A wall pushes each particle that overlaps it along
+// its normal with a linear spring, and moves with a velocity the caller (or a servo)
+// may change between steps. The wall keeps the reaction force the particles exert on it,
+// which is what platen stress is measured from.
+#include "crackle/core/error.hpp"
+#include "crackle/core/vector.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace crackle {
+
+template <int D>
+struct Wall {
+    std::string name;
+    Vec<D> point = Vec<D>::Zero();   // a point on the plane
+    Vec<D> normal = Vec<D>::Zero();  // unit, pointing into the specimen
+    Vec<D> velocity = Vec<D>::Zero();
+    double stiffness = 0.0;           // N/m per contact
+    Vec<D> force = Vec<D>::Zero();    // total force of the particles on the wall, this step
+    std::size_t contacts = 0;         // particles touching it, this step
+
+    std::vector<std::uint32_t> candidates;  // particles near enough to touch before the next rebuild
+    Vec<D> point_at_rebuild = Vec<D>::Zero();
+
+    double signed_distance(const Vec<D>& x) const { return (x - point).dot(normal); }
+    // Force on the wall along its normal, compression positive.
+    double normal_force() const { return -force.dot(normal); }
+};
+
+template <int D>
+Wall<D> make_wall(std::string name, const Vec<D>& point, const Vec<D>& inward_normal, double stiffness) {
+    const double len = inward_normal.norm();
+    if (!(len > 0.0) || !std::isfinite(len)) throw InvalidArgument(fmt::format("wall '{}': normal has zero length", name));
+    require_positive(fmt::format("wall '{}' stiffness", name), stiffness);
+    Wall<D> w;
+    w.name = std::move(name);
+    w.point = point;
+    w.normal = inward_normal / len;
+    w.stiffness = stiffness;
+    w.point_at_rebuild = point;
+    return w;
+}
+
+}  // namespace crackle

@@ -1,0 +1,17 @@
+#pragma once
+// crackle: a header-only discrete element method for bonded particles that crack.
+#include "crackle/boundary/wall.hpp"
+#include "crackle/core/error.hpp"
+#include "crackle/core/units.hpp"
+#include "crackle/core/vector.hpp"
+#include "crackle/events.hpp"
+#include "crackle/integrate/damping.hpp"
+#include "crackle/integrate/leapfrog.hpp"
+#include "crackle/law/linear_contact.hpp"
+#include "crackle/law/parallel_bond.hpp"
+#include "crackle/measure/energy.hpp"
+#include "crackle/measure/stress.hpp"
+#include "crackle/model.hpp"
+#include "crackle/neighbour/cell_list.hpp"
+#include "crackle/specimen/hex_lattice.hpp"
+#include "crackle/storage/soa_particles.hpp"

@@ -1,0 +1,356 @@
+#pragma once
+// Random fibre cross-sections (circles) in a square RVE of side L, at a target fibre volume
+// fraction, for the paper's section 4.1 (E-glass/MY750, V_f 0.60, d ~ N(6.6, 0.3106) um).
+//
+// Method: "grow and relax" (soft-disc relaxation, cf. Lubachevsky-Stillinger growth and the
+// random sequence expansion of Yang et al. 2013). Random sequential adsorption jams near
+// V_f 0.55; relaxing overlapping discs does not.
+//  1. Diameters: truncated normal (+-3 s.d., Box-Muller on our own uniform draws so a seed
+//     gives the same layout on every standard library). Draw until the summed area passes
+//     V_f L^2, keep whichever of N-1 or N fibres is nearer the target, then scale all
+//     diameters by one common factor (reported as diameter_scale, within +-0.4 % at L = 63 um)
+//     so the achieved V_f equals the target to rounding.
+//  2. Each fibre excludes a disc of radius rho = r + min_gap/2, so disjoint discs keep the gap.
+//     Centres start uniformly at random with the discs shrunk by lambda (excluded-area fraction
+//     0.2), overlaps allowed.
+//  3. Sweeps: for every overlapping pair (cell list, minimum image when periodic) move both
+//     centres apart along their line by half the overlap (Gauss-Seidel), clamp to the walls
+//     when wall-bounded; grow lambda by 0.5 % after a sweep whose largest overlap is small.
+//     Stop after a sweep at lambda = 1 that moved nothing: that sweep was an exact check.
+// No direction or position is preferred, so the layout is statistically isotropic (and
+// homogeneous when periodic; walls cause the usual layering next to them).
+// Periodic: a fibre cut by an edge is stored once, at its centre inside [0, L)^2, and wraps.
+#include "crackle/core/error.hpp"
+#include "crackle/core/vector.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace crackle::specimen {
+
+struct Fibre {
+    Vec<2> centre;  // m
+    double radius;  // m
+};
+
+// Largest V_f accepted, and largest fraction of the box the gap-inflated discs may cover
+// (random close packing of polydisperse discs is about 0.84; relaxation slows near it).
+inline constexpr double max_fibre_volume_fraction = 0.75;
+inline constexpr double max_excluded_area_fraction = 0.80;
+
+struct FibreLayoutSpec {
+    double box = 63e-6;              // m, side L (Gonzalez & LLorca's RVE)
+    double volume_fraction = 0.60;   // WWFE-I E-glass/MY750
+    double mean_diameter = 6.6e-6;   // m [paper 4.1]
+    double diameter_sd = 0.3106e-6;  // m [paper 4.1]; draws truncated at +-3 s.d.
+    double min_gap = 0.33e-6;        // m, fibre-fibre surface gap: 0.05 mean diameters, leaves
+                                     // room for matrix particles between close fibres
+    double wall_gap = 0.33e-6;       // m, fibre-wall gap; used only when !periodic
+    bool periodic = true;
+    std::uint64_t seed = 1;
+    int max_iterations = 100000;     // relaxation sweeps; a 63 um box needs a few hundred
+};
+
+struct FibreLayout {
+    double box = 0.0;
+    bool periodic = true;
+    std::vector<Fibre> fibres;
+    int iterations = 0;            // relaxation sweeps used
+    double diameter_scale = 1.0;   // common factor applied to the drawn diameters (step 1)
+    double min_gap_found = 0.0;    // smallest fibre-fibre surface gap (periodic-aware)
+
+    double volume_fraction() const {
+        double area = 0.0;
+        for (const auto& f : fibres) area += std::numbers::pi * f.radius * f.radius;
+        return area / (box * box);
+    }
+};
+
+namespace detail {
+
+// [0, 1) with 53 random bits: defined by the engine alone, unlike std distributions.
+inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Box-Muller (cosine branch only, so each normal costs exactly two engine draws).
+inline double standard_normal(std::mt19937_64& rng) {
+    const double u1 = 1.0 - uniform01(rng);  // (0, 1]: log stays finite
+    const double u2 = uniform01(rng);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+inline double wrap(double v, double box) {
+    v -= box * std::floor(v / box);
+    return (v >= box || v < 0.0) ? 0.0 : v;  // rounding can land exactly on box
+}
+
+inline Vec<2> separation(const Vec<2>& from, const Vec<2>& to, double box, bool periodic) {
+    Vec<2> d = to - from;
+    if (periodic)
+        for (int k = 0; k < 2; ++k) d[k] -= box * std::round(d[k] / box);
+    return d;
+}
+
+}  // namespace detail
+
+// Normal(mean, sd) truncated at +-clip s.d. by rejection (0.27 % rejected at clip 3).
+inline double truncated_normal(std::mt19937_64& rng, double mean, double sd, double clip = 3.0) {
+    constexpr int max_tries = 1000;  // P(1000 rejections) is 0 in practice for clip >= 1
+    for (int t = 0; t < max_tries; ++t) {
+        const double z = detail::standard_normal(rng);
+        if (std::abs(z) <= clip) return mean + sd * z;
+    }
+    throw IterationLimitError(fmt::format(
+        "truncated_normal: no draw within +-{} s.d. after {} tries (clip too small)", clip, max_tries));
+}
+
+// Smallest surface gap over all fibre pairs (negative = overlap); +inf for fewer than 2.
+inline double min_surface_gap(const FibreLayout& layout) {
+    double gap = std::numeric_limits<double>::infinity();
+    const auto& f = layout.fibres;
+    for (std::size_t i = 0; i < f.size(); ++i)
+        for (std::size_t j = i + 1; j < f.size(); ++j) {
+            const double d = detail::separation(f[i].centre, f[j].centre, layout.box, layout.periodic).norm();
+            gap = std::min(gap, d - f[i].radius - f[j].radius);
+        }
+    return gap;
+}
+
+// Smallest fibre-wall gap (negative = a fibre crosses a wall); meaningful when !periodic.
+inline double min_wall_gap(const FibreLayout& layout) {
+    double gap = std::numeric_limits<double>::infinity();
+    for (const auto& f : layout.fibres)
+        for (int k = 0; k < 2; ++k)
+            gap = std::min({gap, f.centre[k] - f.radius, layout.box - f.centre[k] - f.radius});
+    return gap;
+}
+
+// Index of the fibre containing p (boundary included), or -1. Periodic layouts wrap p and
+// measure by minimum image, so a point just inside the left edge finds a fibre centred
+// near the right edge. Fibres are disjoint, so the first hit is the only one.
+inline int fibre_containing(const FibreLayout& layout, const Vec<2>& p) {
+    for (std::size_t i = 0; i < layout.fibres.size(); ++i) {
+        const auto& f = layout.fibres[i];
+        if (detail::separation(f.centre, p, layout.box, layout.periodic).squaredNorm() <= f.radius * f.radius)
+            return static_cast<int>(i);
+    }
+    return -1;
+}
+
+inline void write_fibres_csv(const FibreLayout& layout, const std::string& path) {
+    std::ofstream out(path);
+    if (!out) throw std::runtime_error(fmt::format("write_fibres_csv: cannot open '{}' for writing", path));
+    out << "x_m,y_m,radius_m\n";
+    for (const auto& f : layout.fibres) out << fmt::format("{},{},{}\n", f.centre.x(), f.centre.y(), f.radius);
+    if (!out) throw std::runtime_error(fmt::format("write_fibres_csv: write to '{}' failed", path));
+}
+
+namespace detail {
+
+inline void validate(const FibreLayoutSpec& s) {
+    require_positive("box", s.box);
+    require_positive("volume_fraction", s.volume_fraction);
+    require_in_range("volume_fraction", s.volume_fraction, 0.0, max_fibre_volume_fraction);
+    require_positive("mean_diameter", s.mean_diameter);
+    require_non_negative("diameter_sd", s.diameter_sd);
+    if (3.0 * s.diameter_sd >= s.mean_diameter)
+        throw_invalid("diameter_sd", s.diameter_sd, "must be below mean_diameter / 3 (draws are cut at +-3 s.d.)");
+    require_non_negative("min_gap", s.min_gap);
+    require_non_negative("wall_gap", s.wall_gap);
+    if (s.max_iterations < 1) throw_invalid("max_iterations", s.max_iterations, "must be >= 1");
+    const double d_max = s.mean_diameter + 3.0 * s.diameter_sd;
+    if (s.periodic && 2.0 * (d_max + s.min_gap) > s.box)
+        throw InvalidArgument(fmt::format(
+            "invalid box = {}: a periodic box must be at least 2 x (largest diameter {} + min_gap {}) = {}",
+            s.box, d_max, s.min_gap, 2.0 * (d_max + s.min_gap)));
+    if (!s.periodic && d_max + 2.0 * s.wall_gap > s.box)
+        throw InvalidArgument(fmt::format(
+            "invalid box = {}: smaller than the largest diameter {} + 2 x wall_gap {}", s.box, d_max, s.wall_gap));
+    const double target_area = s.volume_fraction * s.box * s.box;
+    const double mean_area = std::numbers::pi * 0.25 * s.mean_diameter * s.mean_diameter;
+    if (target_area < 0.5 * mean_area)
+        throw InvalidArgument(fmt::format(
+            "invalid volume_fraction = {}: box {} holds less than half a mean fibre at that fraction",
+            s.volume_fraction, s.box));
+    const double inflate = (s.mean_diameter + s.min_gap) / s.mean_diameter;
+    const double excluded = s.volume_fraction * inflate * inflate;
+    if (excluded > max_excluded_area_fraction)
+        throw InvalidArgument(fmt::format(
+            "invalid min_gap = {} with volume_fraction = {}: fibres grown by half the gap would cover "
+            "{:.3f} of the box, above the reachable {}",
+            s.min_gap, s.volume_fraction, excluded, max_excluded_area_fraction));
+}
+
+// Step 1 of the header comment: radii and the common diameter scale.
+inline std::vector<double> draw_radii(const FibreLayoutSpec& s, std::mt19937_64& rng, double& scale) {
+    const double target = s.volume_fraction * s.box * s.box;
+    const double d_min = s.mean_diameter - 3.0 * s.diameter_sd;
+    const double max_fibres = std::min(1e8, 10.0 + target / (std::numbers::pi * 0.25 * d_min * d_min));
+    std::vector<double> d;
+    double area = 0.0;
+    while (area < target) {
+        if (static_cast<double>(d.size()) >= max_fibres)
+            throw IterationLimitError(fmt::format("draw_radii: more than {:.0f} fibres drawn", max_fibres));
+        d.push_back(truncated_normal(rng, s.mean_diameter, s.diameter_sd));
+        area += std::numbers::pi * 0.25 * d.back() * d.back();
+    }
+    const double last = std::numbers::pi * 0.25 * d.back() * d.back();
+    if (d.size() > 1 && target - (area - last) < area - target) {
+        d.pop_back();
+        area -= last;
+    }
+    scale = std::sqrt(target / area);
+    std::vector<double> r(d.size());
+    for (std::size_t i = 0; i < d.size(); ++i) r[i] = 0.5 * scale * d[i];
+    return r;
+}
+
+}  // namespace detail
+
+inline FibreLayout generate_fibre_layout(const FibreLayoutSpec& s) {
+    detail::validate(s);
+    std::mt19937_64 rng(s.seed);
+    FibreLayout out;
+    out.box = s.box;
+    out.periodic = s.periodic;
+    const std::vector<double> radius = detail::draw_radii(s, rng, out.diameter_scale);
+    const int n = static_cast<int>(radius.size());
+    const double L = s.box;
+    const bool per = s.periodic;
+
+    std::vector<double> rho(n);  // excluded-disc radii
+    double rho_max = 0.0, rho_mean = 0.0, excluded = 0.0;
+    for (int i = 0; i < n; ++i) {
+        rho[i] = radius[i] + 0.5 * s.min_gap;
+        rho_max = std::max(rho_max, rho[i]);
+        rho_mean += rho[i] / n;
+        excluded += std::numbers::pi * rho[i] * rho[i] / (L * L);
+    }
+    const double max_r = *std::max_element(radius.begin(), radius.end());
+    if ((per && 4.0 * rho_max > L) || (!per && 2.0 * (max_r + s.wall_gap) > L))
+        throw InvalidArgument(fmt::format("invalid box = {}: too small for the largest fibre (radius {} after "
+                                          "scaling to the volume fraction)", L, max_r));
+
+    // Growth schedule: tuned on the 63 um box; cheap to make gentler, costly to make greedy.
+    constexpr double start_fraction = 0.2;   // excluded-area fraction at the first sweep
+    constexpr double growth = 0.005;         // lambda *= 1 + growth after a calm sweep
+    constexpr double calm_overlap = 0.02;    // "calm": largest overlap < this x mean rho
+    constexpr double push_margin = 1e-4;     // separate a little past contact: finite convergence
+    constexpr int stall_sweeps = 200;        // sweeps without growth or success before a shake
+    constexpr double shake_shrink = 0.98;    // a shake shrinks lambda by this and kicks all centres
+    constexpr double shake_kick = 0.1;       // by up to this x mean rho, to unjam a locked cluster
+    double lambda = std::min(1.0, std::sqrt(start_fraction / excluded));
+
+    auto wall_lo = [&](int i) { return lambda * (radius[i] + s.wall_gap); };
+    std::vector<Vec<2>> x(n);
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < 2; ++k) {
+            const double u = detail::uniform01(rng);
+            x[i][k] = per ? u * L : wall_lo(i) + u * (L - 2.0 * wall_lo(i));
+        }
+    auto place = [&](int i) -> bool {  // wrap or clamp; true when a wall moved it
+        bool moved = false;
+        for (int k = 0; k < 2; ++k) {
+            if (per) { x[i][k] = detail::wrap(x[i][k], L); continue; }
+            const double c = std::clamp(x[i][k], wall_lo(i), L - wall_lo(i));
+            moved |= (c != x[i][k]);
+            x[i][k] = c;
+        }
+        return moved;
+    };
+    double max_overlap = 0.0;
+    long pushes = 0;
+    auto relax = [&](int i, int j) {
+        const Vec<2> d = detail::separation(x[i], x[j], L, per);
+        const double contact = lambda * (rho[i] + rho[j]);
+        const double d2 = d.squaredNorm();
+        if (d2 >= contact * contact) return;
+        const double dist = std::sqrt(d2);
+        Vec<2> e;
+        if (dist > 0.0) e = d / dist;
+        else {  // coincident centres: any direction will do, drawn so the seed fixes it
+            const double a = 2.0 * std::numbers::pi * detail::uniform01(rng);
+            e = Vec<2>(std::cos(a), std::sin(a));
+        }
+        const double push = 0.5 * (contact * (1.0 + push_margin) - dist);
+        x[i] -= push * e;
+        x[j] += push * e;
+        place(i);
+        place(j);
+        max_overlap = std::max(max_overlap, contact - dist);
+        ++pushes;
+    };
+
+    std::vector<int> head, next(n);
+    int since_change = 0;  // sweeps since lambda last changed
+    for (int sweep = 1;; ++sweep) {
+        if (sweep > s.max_iterations)
+            throw IterationLimitError(fmt::format(
+                "generate_fibre_layout: no gap-respecting layout after max_iterations = {} sweeps "
+                "({} fibres, volume_fraction {}, min_gap {}, box {}); reached {:.4f} of full size with "
+                "largest overlap {:.3g} m; raise max_iterations or lower volume_fraction / min_gap",
+                s.max_iterations, n, s.volume_fraction, s.min_gap, L, lambda, max_overlap));
+        bool moved = false;
+        for (int i = 0; i < n; ++i) moved |= place(i);
+        max_overlap = 0.0;
+        pushes = 0;
+        // Cells no smaller than the largest contact distance: neighbours lie in the 3 x 3 block.
+        const int nc = std::max(1, static_cast<int>(L / (2.0 * lambda * rho_max)));
+        if (per && nc < 3) {
+            for (int i = 0; i < n; ++i)
+                for (int j = i + 1; j < n; ++j) relax(i, j);
+        } else {
+            const double cell = L / nc;
+            auto cell_of = [&](double v) { return std::clamp(static_cast<int>(v / cell), 0, nc - 1); };
+            head.assign(static_cast<std::size_t>(nc) * nc, -1);
+            for (int i = 0; i < n; ++i) {
+                const int c = cell_of(x[i].x()) + nc * cell_of(x[i].y());
+                next[i] = head[c];
+                head[c] = i;
+            }
+            for (int i = 0; i < n; ++i) {
+                const int cx = cell_of(x[i].x()), cy = cell_of(x[i].y());  // may be stale: see below
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        int qx = cx + dx, qy = cy + dy;
+                        if (per) { qx = (qx + nc) % nc; qy = (qy + nc) % nc; }
+                        else if (qx < 0 || qy < 0 || qx >= nc || qy >= nc) continue;
+                        for (int j = head[qx + nc * qy]; j >= 0; j = next[j])
+                            if (j > i) relax(i, j);
+                    }
+            }
+        }
+        // A sweep that moved nothing used cells that were exact, so its "no overlap" is proof.
+        if (!moved && pushes == 0 && lambda == 1.0) {
+            out.iterations = sweep;
+            break;
+        }
+        const double before = lambda;
+        if (max_overlap < calm_overlap * lambda * rho_mean) lambda = std::min(1.0, lambda * (1.0 + growth));
+        since_change = (lambda != before) ? 0 : since_change + 1;
+        if (since_change > stall_sweeps) {  // Gauss-Seidel can lock a frustrated cluster (walls, corners)
+            lambda *= shake_shrink;
+            for (int i = 0; i < n; ++i) {
+                const double a = 2.0 * std::numbers::pi * detail::uniform01(rng);
+                const double m = shake_kick * rho_mean * lambda * detail::uniform01(rng);
+                x[i] += m * Vec<2>(std::cos(a), std::sin(a));
+            }
+            since_change = 0;
+        }
+    }
+    out.fibres.resize(n);
+    for (int i = 0; i < n; ++i) out.fibres[i] = Fibre{x[i], radius[i]};
+    out.min_gap_found = min_surface_gap(out);
+    return out;
+}
+
+}  // namespace crackle::specimen
