@@ -197,26 +197,49 @@ public:
         if (set.removed[k] || removes_pair(r.outcome)) return {};
         return r;
     }
-    PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j) const {
-        PairGeometry<D> g;
-        const Vec<D> dx = particles_.position[j] - particles_.position[i];
-        g.distance = dx.norm();
-        if (g.distance > 0.0) g.normal = dx / g.distance;
-        else g.normal = Vec<D>::UnitX();
-        g.radius_i = particles_.radius[i];
-        g.radius_j = particles_.radius[j];
-        g.gap = g.distance - g.radius_i - g.radius_j;
-        g.relative_velocity = particles_.velocity[j] - particles_.velocity[i];
-        if constexpr (has_rotation) {
-            const double li = g.radius_i + 0.5 * g.gap, lj = g.radius_j + 0.5 * g.gap;
-            g.relative_velocity += spin_velocity(particles_.spin[j], (-lj * g.normal).eval()) -
-                                   spin_velocity(particles_.spin[i], (li * g.normal).eval());
-            g.relative_spin = particles_.spin[j] - particles_.spin[i];
-        } else {
-            g.relative_spin = zero_spin<D>();
+    PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j) const { return kinematics().geometry(i, j, dt_); }
+
+    // Raw views of the fields pair geometry reads. The hot loops take one before they
+    // start: through Eigen's packet stores (which may alias anything) the compiler would
+    // otherwise reload every vector's data pointer for every pair.
+    struct Kinematics {
+        const Vec<D>* __restrict x;
+        const Vec<D>* __restrict v;
+        const double* __restrict r;
+        const Spin<D>* __restrict w;
+
+        PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j, double dt) const {
+            PairGeometry<D> g;
+            const Vec<D> dx = x[j] - x[i];
+            const double d2 = dx.squaredNorm();
+            if (d2 > 0.0) {
+                const double inv = 1.0 / std::sqrt(d2);
+                g.distance = d2 * inv;
+                g.normal = dx * inv;
+            } else {
+                g.distance = 0.0;
+                g.normal = Vec<D>::UnitX();
+            }
+            g.radius_i = r[i];
+            g.radius_j = r[j];
+            g.gap = g.distance - g.radius_i - g.radius_j;
+            g.relative_velocity = v[j] - v[i];
+            if constexpr (has_rotation) {
+                const double li = g.radius_i + 0.5 * g.gap, lj = g.radius_j + 0.5 * g.gap;
+                g.relative_velocity += spin_velocity(w[j], (-lj * g.normal).eval()) -
+                                       spin_velocity(w[i], (li * g.normal).eval());
+                g.relative_spin = w[j] - w[i];
+            } else {
+                g.relative_spin = zero_spin<D>();
+            }
+            g.dt = dt;
+            return g;
         }
-        g.dt = dt_;
-        return g;
+    };
+    Kinematics kinematics() const {
+        const Spin<D>* w = nullptr;
+        if constexpr (has_rotation) w = particles_.spin.data();
+        return {particles_.position.data(), particles_.velocity.data(), particles_.radius.data(), w};
     }
 
     // Rebuild neighbour and wall lists now (after moving particles by hand, say).
@@ -296,6 +319,8 @@ private:
     void gather_threaded();
     template <class Law>
     void record_event(const PairSet<Law, D>& set, std::size_t k, PairOutcome o);
+    template <class Law>
+    void on_outcome(PairSet<Law, D>& set, std::size_t k, PairOutcome o);
     void apply_walls();
     void integrate();
     std::vector<double> nominal_masses_or_current() const;

@@ -36,30 +36,46 @@ void CRACKLE_MODEL::record_event(const PairSet<Law, D>& set, std::size_t k, Pair
     }
 }
 
+// Kept out of line: the rare event path must not crowd the registers of the pair loop.
+CRACKLE_MODEL_TEMPLATE
+template <class Law>
+[[gnu::noinline]] void CRACKLE_MODEL::on_outcome(PairSet<Law, D>& set, std::size_t k, PairOutcome o) {
+    record_event(set, k, o);
+    if (removes_pair(o)) set.mark_removed(k);
+}
+
 CRACKLE_MODEL_TEMPLATE
 template <class Law>
 void CRACKLE_MODEL::compute_serial() {
     auto& set = pair_set<Law>();
-    auto& f = particles_.force;
+    const auto kin = kinematics();
+    const double dt = dt_;
+    const Law& law = set.law;
+    Vec<D>* __restrict f = particles_.force.data();
+    Spin<D>* __restrict torque = nullptr;
+    if constexpr (has_rotation) torque = particles_.torque.data();
+    const std::uint32_t* __restrict first = set.first.data();
+    const std::uint32_t* __restrict second = set.second.data();
+    const typename Law::Params* __restrict params = set.params.data();
+    typename Law::State* __restrict state = set.state.data();
+    const std::uint8_t* __restrict removed = set.removed.data();
     const std::size_t n = set.size();
     for (std::size_t k = 0; k < n; ++k) {
-        if (set.removed[k]) continue;
-        const auto i = set.first[k], j = set.second[k];
-        const auto g = geometry(i, j);
-        const auto r = set.law.template compute<D>(g, set.params[k], set.state[k]);
+        if (removed[k]) continue;
+        const auto i = first[k], j = second[k];
+        const auto g = kin.geometry(i, j, dt);
+        const auto r = law.template compute<D>(g, params[k], state[k]);
         if constexpr (Law::can_break) {
-            if (r.outcome != PairOutcome::none) {
-                record_event(set, k, r.outcome);
-                if (removes_pair(r.outcome)) set.mark_removed(k);
-            }
+            if (r.outcome != PairOutcome::none) [[unlikely]]
+                on_outcome(set, k, r.outcome);
         }
         f[i] += -r.force_on_j;
         f[j] += r.force_on_j;
         if constexpr (has_rotation) {
             Spin<D> ti, tj;
             pair_torques(g, r, ti, tj);
-            particles_.torque[i] += ti;
-            particles_.torque[j] += tj;
+            torque[i] += ti;
+            torque[j] += tj;
         }
     }
 }
@@ -70,6 +86,8 @@ void CRACKLE_MODEL::compute_slots(PairSet<Law, D>& set, std::uint8_t) {
     set.ensure_result_slots();
     if (!set.csr_valid) set.build_csr(size());
     const auto n = static_cast<std::int64_t>(set.size());
+    const auto kin = kinematics();
+    const double dt = dt_;
     bool any_outcome = false;
 #pragma omp parallel for num_threads(threads_) schedule(static) reduction(|| : any_outcome)
     for (std::int64_t kk = 0; kk < n; ++kk) {
@@ -80,7 +98,7 @@ void CRACKLE_MODEL::compute_slots(PairSet<Law, D>& set, std::uint8_t) {
             set.result_outcome[k] = PairOutcome::none;
             continue;
         }
-        const auto g = geometry(set.first[k], set.second[k]);
+        const auto g = kin.geometry(set.first[k], set.second[k], dt);
         const auto r = set.law.template compute<D>(g, set.params[k], set.state[k]);
         set.result_force[k] = r.force_on_j;
         if constexpr (has_rotation) pair_torques(g, r, set.result_torque_i[k], set.result_torque_j[k]);
@@ -89,12 +107,8 @@ void CRACKLE_MODEL::compute_slots(PairSet<Law, D>& set, std::uint8_t) {
     }
     if constexpr (Law::can_break) {
         if (any_outcome) {
-            for (std::size_t k = 0; k < set.size(); ++k) {
-                const auto o = set.result_outcome[k];
-                if (o == PairOutcome::none) continue;
-                record_event(set, k, o);
-                if (removes_pair(o)) set.mark_removed(k);
-            }
+            for (std::size_t k = 0; k < set.size(); ++k)
+                if (set.result_outcome[k] != PairOutcome::none) on_outcome(set, k, set.result_outcome[k]);
         }
     }
 }
@@ -176,7 +190,8 @@ void CRACKLE_MODEL::integrate() {
         if (!std::isfinite(p.velocity[i].squaredNorm()))
             throw InstabilityError(step_, bad, "velocity", p.velocity[i].norm());
         if constexpr (has_rotation)
-            if (!all_finite(p.spin[i])) throw InstabilityError(step_, bad, "spin", spin_norm(p.spin[i]));
+            if (!(spin_norm(p.spin[i]) * dt_ < 1.0))
+                throw InstabilityError(step_, bad, "spin x dt (rad per step)", spin_norm(p.spin[i]) * dt_);
         throw InstabilityError(step_, bad, "displacement per step / radius", p.velocity[i].norm() * dt_ / p.radius[i]);
     }
 }

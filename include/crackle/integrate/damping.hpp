@@ -26,8 +26,8 @@ struct Local {
     Local() = default;
     explicit Local(double a) : alpha(require_in_range("local damping alpha", a, 0.0, 1.0)) {}
     double damped(double f, double v, double) const {
-        const double s = v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0);
-        return f - alpha * std::abs(f) * s;
+        // f - alpha |f| sign(v), sign(0) = 0; written with copysign so it stays branch-free.
+        return f - std::copysign(alpha * std::abs(f), v) * static_cast<double>(v != 0.0);
     }
 };
 

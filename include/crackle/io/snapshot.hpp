@@ -84,9 +84,9 @@ inline int damage_kind_for_phases(std::uint16_t a, std::uint16_t b) {
 }
 
 struct PhaseStyle {
-    std::string name;
-    std::string fill;    // CSS colour
-    std::string stroke;  // CSS colour of the outline
+    std::string name{};
+    std::string fill{};    // CSS colour
+    std::string stroke{};  // CSS colour of the outline
 };
 
 // Names and colours per phase index. Phases past the list get a grey "phase N" style, so a

@@ -38,12 +38,14 @@ struct ParallelBond {
         double kn_area;        // k̄n A, N/m
         double ks_area;        // k̄s A, N/m
         double kn_inertia;     // k̄n I, N m/rad
-        double radius;         // R̄
-        double area;           // A = 2 R̄ t (Eq 8)
-        double inertia;        // I = 2/3 R̄^3 t (Eq 9)
         double rest_distance;  // centre distance when bonded: the bond starts unloaded
+        double radius;         // R̄
+        double inv_area;       // 1/A, A = 2 R̄ t (Eq 8); inverses kept so the step never divides
+        double radius_over_inertia;  // R̄/I, I = 2/3 R̄^3 t (Eq 9)
         double tensile_strength;
         double shear_strength;
+        double area() const { return 2.0 * radius; }
+        double inertia() const { return 2.0 / 3.0 * radius * radius * radius; }
     };
     struct State {
         double normal_force = 0.0;  // compression positive, on j along n
@@ -77,17 +79,17 @@ struct ParallelBond {
 
     static Params params_for(const BondMaterial& m, double ri, double rj, double distance) {
         Params p{};
-        p.radius = m.radius_multiplier * std::min(ri, rj);
-        constexpr double t = 1.0;  // unit thickness (2D)
-        p.area = 2.0 * p.radius * t;
-        p.inertia = 2.0 / 3.0 * p.radius * p.radius * p.radius * t;
+        p.radius = m.radius_multiplier * std::min(ri, rj);  // unit thickness: A = 2 R̄, I = 2/3 R̄^3
+        const double area = p.area(), inertia = p.inertia();
+        p.inv_area = 1.0 / area;
+        p.radius_over_inertia = p.radius / inertia;
         const double kn = m.effective_modulus > 0.0 ? m.effective_modulus / (ri + rj)
-                          : m.normal_stiffness > 0.0  ? m.normal_stiffness / p.area
+                          : m.normal_stiffness > 0.0  ? m.normal_stiffness / area
                                                       : m.normal_stiffness_per_area;
         const double ks = kn / m.stiffness_ratio;
-        p.kn_area = kn * p.area;
-        p.ks_area = ks * p.area;
-        p.kn_inertia = kn * p.inertia;
+        p.kn_area = kn * area;
+        p.ks_area = ks * area;
+        p.kn_inertia = kn * inertia;
         p.rest_distance = distance;
         p.tensile_strength = m.tensile_strength;
         p.shear_strength = m.shear_strength;
@@ -105,22 +107,25 @@ struct ParallelBond {
         if (s.broken) return r;
         const Vec<2> t = tangent_of(g.normal);
         // Normal force in total form from the rest distance (same as summing Eq 5 increments
-        // of the gap, without drift); shear and moment incremental (Eqs 6-7).
-        s.normal_force = p.kn_area * (p.rest_distance - g.distance);
-        s.shear_force -= p.ks_area * g.relative_velocity.dot(t) * g.dt;
-        s.moment -= p.kn_inertia * g.relative_spin * g.dt;
+        // of the gap, without drift); shear and moment incremental (Eqs 6-7). Locals first,
+        // state written once: reading back fields just stored one by one stalls the loop.
+        const double fn = p.kn_area * (p.rest_distance - g.distance);
+        const double fs = s.shear_force - p.ks_area * g.relative_velocity.dot(t) * g.dt;
+        const double m = s.moment - p.kn_inertia * g.relative_spin * g.dt;
         // Eqs 12-13: peak tensile stress at the periphery, mean shear stress.
-        const double sigma = -s.normal_force / p.area + std::abs(s.moment) * p.radius / p.inertia;
-        const double tau = std::abs(s.shear_force) / p.area;
-        if (sigma >= p.tensile_strength || tau >= p.shear_strength) {
+        const double sigma = -fn * p.inv_area + std::abs(m) * p.radius_over_inertia;
+        const double tau = std::abs(fs) * p.inv_area;
+        if (sigma >= p.tensile_strength || tau >= p.shear_strength) [[unlikely]] {
             r.outcome = sigma >= p.tensile_strength ? PairOutcome::broke_tension : PairOutcome::broke_shear;
-            s = State{};
-            s.broken = true;
+            s = State{0.0, 0.0, 0.0, true};
             return r;
         }
-        r.force_on_j = s.normal_force * g.normal + s.shear_force * t;
-        r.moment_on_j = s.moment;
-        r.moment_on_i = -s.moment;
+        s.normal_force = fn;
+        s.shear_force = fs;
+        s.moment = m;
+        r.force_on_j = fn * g.normal + fs * t;
+        r.moment_on_j = m;
+        r.moment_on_i = -m;
         return r;
     }
 
@@ -137,9 +142,9 @@ struct ParallelBond {
 
     // Peak stresses of Eqs 12-13, for output and tests.
     static double tensile_stress(const Params& p, const State& s) {
-        return -s.normal_force / p.area + std::abs(s.moment) * p.radius / p.inertia;
+        return -s.normal_force * p.inv_area + std::abs(s.moment) * p.radius_over_inertia;
     }
-    static double shear_stress(const Params& p, const State& s) { return std::abs(s.shear_force) / p.area; }
+    static double shear_stress(const Params& p, const State& s) { return std::abs(s.shear_force) * p.inv_area; }
 
 private:
     bool default_ = false;

@@ -5,8 +5,9 @@
 // Method: "grow and relax" (soft-disc relaxation, cf. Lubachevsky-Stillinger growth and the
 // random sequence expansion of Yang et al. 2013). Random sequential adsorption jams near
 // V_f 0.55; relaxing overlapping discs does not.
-//  1. Diameters: truncated normal (+-3 s.d., Box-Muller on our own uniform draws so a seed
-//     gives the same layout on every standard library). Draw until the summed area passes
+//  1. Diameters: truncated normal (+-3 s.d., Box-Muller on our own uniform draws: the same
+//     layout from a seed with any standard library; only libm's last-bit rounding of log/cos
+//     could differ between platforms). Draw until the summed area passes
 //     V_f L^2, keep whichever of N-1 or N fibres is nearer the target, then scale all
 //     diameters by one common factor (reported as diameter_scale, within +-0.4 % at L = 63 um)
 //     so the achieved V_f equals the target to rounding.
@@ -17,18 +18,24 @@
 //     centres apart along their line by half the overlap (Gauss-Seidel), clamp to the walls
 //     when wall-bounded; grow lambda by 0.5 % after a sweep whose largest overlap is small.
 //     Stop after a sweep at lambda = 1 that moved nothing: that sweep was an exact check.
+//     If lambda stalls for 200 sweeps (a locked cluster, mostly against walls), shrink it 2 %
+//     and kick every centre a little ("shake"), then carry on.
+//  4. Stirring (cf. Melro et al. 2008): stir_sweeps sweeps of hard-disc Metropolis moves, each
+//     accepted only if all gaps hold. Relaxation leaves ~96 % of fibres exactly min_gap from a
+//     neighbour; stirring spreads the gaps towards the equilibrium (unbiased) distribution.
 // No direction or position is preferred, so the layout is statistically isotropic (and
 // homogeneous when periodic; walls cause the usual layering next to them).
 // Periodic: a fibre cut by an edge is stored once, at its centre inside [0, L)^2, and wraps.
 #include "crackle/core/error.hpp"
 #include "crackle/core/vector.hpp"
+#include "crackle/io/file.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
+#include <filesystem>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -39,7 +46,7 @@
 namespace crackle::specimen {
 
 struct Fibre {
-    Vec<2> centre;  // m
+    Vec<2> centre;  // m, inside [0, L)^2
     double radius;  // m
 };
 
@@ -58,7 +65,8 @@ struct FibreLayoutSpec {
     double wall_gap = 0.33e-6;       // m, fibre-wall gap; used only when !periodic
     bool periodic = true;
     std::uint64_t seed = 1;
-    int max_iterations = 100000;     // relaxation sweeps; a 63 um box needs a few hundred
+    int max_iterations = 100000;     // relaxation sweeps; a 63 um box needs about 500-2500
+    int stir_sweeps = 1000;          // hard-disc Monte Carlo sweeps after relaxation (step 4)
 };
 
 struct FibreLayout {
@@ -68,6 +76,7 @@ struct FibreLayout {
     int iterations = 0;            // relaxation sweeps used
     double diameter_scale = 1.0;   // common factor applied to the drawn diameters (step 1)
     double min_gap_found = 0.0;    // smallest fibre-fibre surface gap (periodic-aware)
+    double stir_acceptance = 0.0;  // fraction of stirring moves accepted
 
     double volume_fraction() const {
         double area = 0.0;
@@ -146,15 +155,53 @@ inline int fibre_containing(const FibreLayout& layout, const Vec<2>& p) {
     return -1;
 }
 
-inline void write_fibres_csv(const FibreLayout& layout, const std::string& path) {
-    std::ofstream out(path);
-    if (!out) throw std::runtime_error(fmt::format("write_fibres_csv: cannot open '{}' for writing", path));
-    out << "x_m,y_m,radius_m\n";
-    for (const auto& f : layout.fibres) out << fmt::format("{},{},{}\n", f.centre.x(), f.centre.y(), f.radius);
-    if (!out) throw std::runtime_error(fmt::format("write_fibres_csv: write to '{}' failed", path));
+// One fibre a row, shortest round-trip decimals; replaced atomically, errors name the path.
+inline void write_fibres_csv(const FibreLayout& layout, const std::filesystem::path& path) {
+    std::string text = "x_m,y_m,radius_m\n";
+    for (const auto& f : layout.fibres) text += fmt::format("{},{},{}\n", f.centre.x(), f.centre.y(), f.radius);
+    io::write_file_atomically(path, text);
 }
 
 namespace detail {
+
+// Square cells at least min_cell wide, so all partners within min_cell lie in the 3 x 3 block
+// around a point; fewer than 3 cells a side collapse to one, so no cell is visited twice.
+struct CellGrid {
+    bool periodic = true;
+    int nc = 1;
+    double cell = 0.0;
+    std::vector<std::vector<int>> members;
+
+    int coord(double v) const { return std::clamp(static_cast<int>(v / cell), 0, nc - 1); }
+    int index(const Vec<2>& p) const { return coord(p.x()) + nc * coord(p.y()); }
+    void build(const std::vector<Vec<2>>& x, double box, bool periodic_, double min_cell) {
+        periodic = periodic_;
+        nc = static_cast<int>(box / min_cell);
+        if (nc < 3) nc = 1;
+        cell = box / nc;
+        members.resize(static_cast<std::size_t>(nc) * nc);
+        for (auto& m : members) m.clear();
+        for (int i = 0; i < static_cast<int>(x.size()); ++i) members[index(x[i])].push_back(i);
+    }
+    void move(int i, const Vec<2>& from, const Vec<2>& to) {
+        const int a = index(from), b = index(to);
+        if (a == b) return;
+        members[a].erase(std::find(members[a].begin(), members[a].end(), i));
+        members[b].push_back(i);
+    }
+    template <class F>
+    void for_near(const Vec<2>& p, F&& f) const {
+        if (nc == 1) return (void)std::for_each(members[0].begin(), members[0].end(), f);
+        const int cx = coord(p.x()), cy = coord(p.y());
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                int qx = cx + dx, qy = cy + dy;
+                if (periodic) { qx = (qx + nc) % nc; qy = (qy + nc) % nc; }
+                else if (qx < 0 || qy < 0 || qx >= nc || qy >= nc) continue;
+                for (int j : members[qx + nc * qy]) f(j);
+            }
+    }
+};
 
 inline void validate(const FibreLayoutSpec& s) {
     require_positive("box", s.box);
@@ -167,6 +214,7 @@ inline void validate(const FibreLayoutSpec& s) {
     require_non_negative("min_gap", s.min_gap);
     require_non_negative("wall_gap", s.wall_gap);
     if (s.max_iterations < 1) throw_invalid("max_iterations", s.max_iterations, "must be >= 1");
+    if (s.stir_sweeps < 0) throw_invalid("stir_sweeps", s.stir_sweeps, "must be >= 0");
     const double d_max = s.mean_diameter + 3.0 * s.diameter_sd;
     if (s.periodic && 2.0 * (d_max + s.min_gap) > s.box)
         throw InvalidArgument(fmt::format(
@@ -235,7 +283,7 @@ inline FibreLayout generate_fibre_layout(const FibreLayoutSpec& s) {
         rho_mean += rho[i] / n;
         excluded += std::numbers::pi * rho[i] * rho[i] / (L * L);
     }
-    const double max_r = *std::max_element(radius.begin(), radius.end());
+    const double max_r = rho_max - 0.5 * s.min_gap;
     if ((per && 4.0 * rho_max > L) || (!per && 2.0 * (max_r + s.wall_gap) > L))
         throw InvalidArgument(fmt::format("invalid box = {}: too small for the largest fibre (radius {} after "
                                           "scaling to the volume fraction)", L, max_r));
@@ -250,31 +298,35 @@ inline FibreLayout generate_fibre_layout(const FibreLayoutSpec& s) {
     constexpr double shake_kick = 0.1;       // by up to this x mean rho, to unjam a locked cluster
     double lambda = std::min(1.0, std::sqrt(start_fraction / excluded));
 
-    auto wall_lo = [&](int i) { return lambda * (radius[i] + s.wall_gap); };
     std::vector<Vec<2>> x(n);
+    auto wall_lo = [&](int i) { return lambda * (radius[i] + s.wall_gap); };
+    auto place = [&](Vec<2>& p, int i) -> bool {  // wrap or clamp p for fibre i; true if clamped
+        bool clamped = false;
+        for (int k = 0; k < 2; ++k) {
+            if (per) { p[k] = detail::wrap(p[k], L); continue; }
+            const double c = std::clamp(p[k], wall_lo(i), L - wall_lo(i));
+            clamped |= (c != p[k]);
+            p[k] = c;
+        }
+        return clamped;
+    };
     for (int i = 0; i < n; ++i)
         for (int k = 0; k < 2; ++k) {
             const double u = detail::uniform01(rng);
             x[i][k] = per ? u * L : wall_lo(i) + u * (L - 2.0 * wall_lo(i));
         }
-    auto place = [&](int i) -> bool {  // wrap or clamp; true when a wall moved it
-        bool moved = false;
-        for (int k = 0; k < 2; ++k) {
-            if (per) { x[i][k] = detail::wrap(x[i][k], L); continue; }
-            const double c = std::clamp(x[i][k], wall_lo(i), L - wall_lo(i));
-            moved |= (c != x[i][k]);
-            x[i][k] = c;
-        }
-        return moved;
+    auto too_close = [&](int i, int j, const Vec<2>& xi) {
+        const double contact = lambda * (rho[i] + rho[j]);
+        return detail::separation(xi, x[j], L, per).squaredNorm() < contact * contact;
     };
+
     double max_overlap = 0.0;
     long pushes = 0;
     auto relax = [&](int i, int j) {
         const Vec<2> d = detail::separation(x[i], x[j], L, per);
         const double contact = lambda * (rho[i] + rho[j]);
-        const double d2 = d.squaredNorm();
-        if (d2 >= contact * contact) return;
-        const double dist = std::sqrt(d2);
+        if (d.squaredNorm() >= contact * contact) return;
+        const double dist = d.norm();
         Vec<2> e;
         if (dist > 0.0) e = d / dist;
         else {  // coincident centres: any direction will do, drawn so the seed fixes it
@@ -284,52 +336,30 @@ inline FibreLayout generate_fibre_layout(const FibreLayoutSpec& s) {
         const double push = 0.5 * (contact * (1.0 + push_margin) - dist);
         x[i] -= push * e;
         x[j] += push * e;
-        place(i);
-        place(j);
+        place(x[i], i);
+        place(x[j], j);
         max_overlap = std::max(max_overlap, contact - dist);
         ++pushes;
     };
 
-    std::vector<int> head, next(n);
+    detail::CellGrid grid;
     int since_change = 0;  // sweeps since lambda last changed
     for (int sweep = 1;; ++sweep) {
         if (sweep > s.max_iterations)
             throw IterationLimitError(fmt::format(
                 "generate_fibre_layout: no gap-respecting layout after max_iterations = {} sweeps "
-                "({} fibres, volume_fraction {}, min_gap {}, box {}); reached {:.4f} of full size with "
-                "largest overlap {:.3g} m; raise max_iterations or lower volume_fraction / min_gap",
-                s.max_iterations, n, s.volume_fraction, s.min_gap, L, lambda, max_overlap));
+                "({} fibres, volume_fraction {}, min_gap {}, box {}, {}); reached {:.4f} of full size with "
+                "largest overlap {:.3g} m; raise max_iterations, lower volume_fraction / min_gap, or try "
+                "another seed (wall-bounded boxes a few fibres wide are the hardest)",
+                s.max_iterations, n, s.volume_fraction, s.min_gap, L, per ? "periodic" : "walls", lambda,
+                max_overlap));
         bool moved = false;
-        for (int i = 0; i < n; ++i) moved |= place(i);
-        max_overlap = 0.0;
-        pushes = 0;
-        // Cells no smaller than the largest contact distance: neighbours lie in the 3 x 3 block.
-        const int nc = std::max(1, static_cast<int>(L / (2.0 * lambda * rho_max)));
-        if (per && nc < 3) {
-            for (int i = 0; i < n; ++i)
-                for (int j = i + 1; j < n; ++j) relax(i, j);
-        } else {
-            const double cell = L / nc;
-            auto cell_of = [&](double v) { return std::clamp(static_cast<int>(v / cell), 0, nc - 1); };
-            head.assign(static_cast<std::size_t>(nc) * nc, -1);
-            for (int i = 0; i < n; ++i) {
-                const int c = cell_of(x[i].x()) + nc * cell_of(x[i].y());
-                next[i] = head[c];
-                head[c] = i;
-            }
-            for (int i = 0; i < n; ++i) {
-                const int cx = cell_of(x[i].x()), cy = cell_of(x[i].y());  // may be stale: see below
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        int qx = cx + dx, qy = cy + dy;
-                        if (per) { qx = (qx + nc) % nc; qy = (qy + nc) % nc; }
-                        else if (qx < 0 || qy < 0 || qx >= nc || qy >= nc) continue;
-                        for (int j = head[qx + nc * qy]; j >= 0; j = next[j])
-                            if (j > i) relax(i, j);
-                    }
-            }
-        }
-        // A sweep that moved nothing used cells that were exact, so its "no overlap" is proof.
+        for (int i = 0; i < n; ++i) moved |= place(x[i], i);
+        max_overlap = 0.0, pushes = 0;
+        grid.build(x, L, per, 2.0 * lambda * rho_max);
+        for (int i = 0; i < n; ++i)  // i's cell may be stale after a push: see the stop test
+            grid.for_near(x[i], [&](int j) { if (j > i) relax(i, j); });
+        // A sweep that moved nothing used exact cells, so its "no overlap" is a proof.
         if (!moved && pushes == 0 && lambda == 1.0) {
             out.iterations = sweep;
             break;
@@ -347,6 +377,31 @@ inline FibreLayout generate_fibre_layout(const FibreLayoutSpec& s) {
             since_change = 0;
         }
     }
+
+    // Step 4, stirring. The acceptance test is the same exact check as the relaxation's.
+    double step = 0.1 * rho_mean;
+    long accepted = 0;
+    grid.build(x, L, per, 2.0 * rho_max);
+    for (int sweep = 0; sweep < s.stir_sweeps; ++sweep) {
+        long acc_here = 0;
+        for (int i = 0; i < n; ++i) {
+            Vec<2> trial = x[i];
+            for (int k = 0; k < 2; ++k) trial[k] += step * (2.0 * detail::uniform01(rng) - 1.0);
+            if (place(trial, i)) continue;  // beyond a wall: reject
+            bool ok = true;
+            grid.for_near(trial, [&](int j) { ok = ok && (j == i || !too_close(i, j, trial)); });
+            if (!ok) continue;
+            grid.move(i, x[i], trial);
+            x[i] = trial;
+            ++acc_here;
+        }
+        accepted += acc_here;
+        // Aim for about 40 % acceptance; steps beyond a mean radius gain nothing.
+        const double rate = static_cast<double>(acc_here) / n;
+        step = std::min(rho_mean, step * (rate > 0.4 ? 1.1 : 0.9));
+    }
+    out.stir_acceptance = s.stir_sweeps > 0 ? static_cast<double>(accepted) / (double(n) * s.stir_sweeps) : 0.0;
+
     out.fibres.resize(n);
     for (int i = 0; i < n; ++i) out.fibres[i] = Fibre{x[i], radius[i]};
     out.min_gap_found = min_surface_gap(out);
