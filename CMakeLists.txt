@@ -3,7 +3,8 @@ project(crackle VERSION 0.1.0 LANGUAGES CXX
         DESCRIPTION "Header-only C++20 discrete element method for bonded particles")
 
 # Examples and benches are useless unoptimised: Release unless told otherwise.
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+# Only as the top-level project: a parent that add_subdirectory()s crackle keeps its own.
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -12,6 +13,9 @@ option(CRACKLE_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVE
 option(CRACKLE_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(CRACKLE_INSTALL "Generate install rules" ${PROJECT_IS_TOP_LEVEL})
 option(CRACKLE_OPENMP "Use OpenMP threads in the step loops" ON)
+
+# Before the target: its INSTALL_INTERFACE include path reads CMAKE_INSTALL_INCLUDEDIR.
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -26,8 +30,11 @@ target_include_directories(crackle INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(crackle INTERFACE Eigen3::Eigen fmt::fmt)
-if(OpenMP_CXX_FOUND)
+# Recorded for the package config: an installed crackle needs OpenMP only if it was built with it.
+set(CRACKLE_WITH_OPENMP OFF)
+if(CRACKLE_OPENMP AND OpenMP_CXX_FOUND)
   target_link_libraries(crackle INTERFACE OpenMP::OpenMP_CXX)
+  set(CRACKLE_WITH_OPENMP ON)
 endif()
 
 # Warnings for our own targets only, not pushed onto downstream users.
@@ -35,7 +42,6 @@ add_library(crackle_warnings INTERFACE)
 target_compile_options(crackle_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
 if(CRACKLE_INSTALL)
-  include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
   install(DIRECTORY include/crackle DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(TARGETS crackle EXPORT crackleTargets)

@@ -1,1 +1,33 @@
-# benchmarks
+# Benchmarks: throughput (standard scene), micro_bench (Google Benchmark), stability
+# (critical-step safety margin) and bare_kernel (the scene hand-written without crackle).
+# Timings are meaningless unoptimised; the top level defaults to Release.
+find_package(benchmark REQUIRED)
+find_package(CLI11 REQUIRED)
+
+option(CRACKLE_NATIVE "Compile the benchmarks with -march=native (bench targets only)" OFF)
+
+if(CMAKE_BUILD_TYPE AND NOT CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  message(WARNING "crackle bench: CMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}; timings need Release")
+endif()
+
+function(crackle_bench name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE crackle_warnings)
+  target_compile_features(${name} PRIVATE cxx_std_20)
+  if(CRACKLE_NATIVE)
+    target_compile_options(${name} PRIVATE -march=native)
+  endif()
+endfunction()
+
+crackle_bench(throughput throughput.cpp)
+target_link_libraries(throughput PRIVATE crackle::crackle CLI11::CLI11)
+
+crackle_bench(micro_bench micro.cpp)
+target_link_libraries(micro_bench PRIVATE crackle::crackle benchmark::benchmark)
+
+crackle_bench(stability stability.cpp)
+target_link_libraries(stability PRIVATE crackle::crackle CLI11::CLI11)
+
+# No crackle: plain arrays only (CLI11 for its options).
+crackle_bench(bare_kernel bare_kernel.cpp)
+target_link_libraries(bare_kernel PRIVATE CLI11::CLI11)

@@ -1,1 +1,11 @@
-# examples are added per program
+# One program per example, all in ${CMAKE_BINARY_DIR}/examples/.
+find_package(CLI11 REQUIRED)
+
+function(crackle_add_example name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE crackle::crackle CLI11::CLI11 crackle_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/examples)
+endfunction()
+
+crackle_add_example(lattice_compression)
+crackle_add_example(custom_bond_law)

@@ -20,3 +20,23 @@ if(CRACKLE_STATIC_SOURCES)
   add_library(crackle_static_checks OBJECT ${CRACKLE_STATIC_SOURCES})
   target_link_libraries(crackle_static_checks PRIVATE crackle::crackle crackle_warnings)
 endif()
+
+# The build as a user sees it: a consumer project (tests/package) built against an install
+# of this build tree (find_package), and against the source tree (add_subdirectory).
+set(CRACKLE_PACKAGE_TEST_ARGS
+  -DCRACKLE_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+  -DGENERATOR=${CMAKE_GENERATOR}
+  -DCXX_COMPILER=${CMAKE_CXX_COMPILER})
+if(CRACKLE_INSTALL)
+  add_test(NAME package_find_package
+           COMMAND ${CMAKE_COMMAND} -DMODE=find_package ${CRACKLE_PACKAGE_TEST_ARGS}
+                   -DCRACKLE_BUILD_DIR=${PROJECT_BINARY_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/find_package
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
+  set_tests_properties(package_find_package PROPERTIES LABELS package TIMEOUT 300)
+endif()
+add_test(NAME package_add_subdirectory
+         COMMAND ${CMAKE_COMMAND} -DMODE=add_subdirectory ${CRACKLE_PACKAGE_TEST_ARGS}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/add_subdirectory
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
+set_tests_properties(package_add_subdirectory PROPERTIES LABELS package TIMEOUT 300)

@@ -40,8 +40,8 @@ template <class L>
 struct LawFixture;  // specialise for each law under test
 
 // Relative comparison (doctest's Approx adds an absolute scale of 1 by default, which would
-// hide any error in micro-scale forces and energies).
-inline doctest::Approx rel(double x, double eps) { return doctest::Approx(x).epsilon(eps).scale(1e-300); }  // 1e-300: 0 == rel(0)
+// hide any error in micro-scale forces and energies). The tiny scale lets 0 == rel(0).
+inline doctest::Approx rel(double x, double eps) { return doctest::Approx(x).epsilon(eps).scale(1e-300); }
 
 // Drives one pair through a displacement history in a frame rotated by `angle`.
 template <class L>
@@ -62,7 +62,8 @@ public:
                           du / dt, d.rotation / dt, dt};
         g.gap = g.distance - ctx_.radius_i - ctx_.radius_j;
         const PairResult<2> r = law_.template compute<2>(g, params_, state_);
-        work_ -= 0.5 * (last_.force_on_j + r.force_on_j).dot(du) + 0.5 * (last_.moment_on_j + r.moment_on_j) * d.rotation;
+        work_ -= 0.5 * (last_.force_on_j + r.force_on_j).dot(du) +
+                 0.5 * (last_.moment_on_j + r.moment_on_j) * d.rotation;
         at_ = target;
         last_ = r;
         return r;

@@ -33,9 +33,9 @@ void add_pair(M& m, double ri, double rj, std::uint16_t phase_i = 0, std::uint16
     m.add_particle({{ri + rj, 0.0}, rj, rho, phase_j});
     for (std::size_t k = 0; k < 2; ++k) m.particles().fixity[k] = fix_all;
     m.template bond<law::ParallelBond>(0, 1);
-    // Critical step for r = 1e-3 m discs: m = 7.85e-6 kg, k_tran = (1e12 + 5e11) x 2e-3 = 3e9 N/m:
-    // sqrt(m / k_tran) = 5.1e-8 s; k_rot = ks A r^2 + kn I = 1000 + 666.7 N m: sqrt(I / k_rot)
-    // = 4.9e-8 s. dt = 2e-8 s is below 0.8 x that.
+    // Critical step for r = 1e-3 m discs: m = 2500 pi 1e-6 = 7.854e-3 kg, k_tran = (1e12 + 5e11)
+    // x 2e-3 = 3e9 N/m: sqrt(m / k_tran) = 1.62e-6 s; k_rot = ks A r^2 + kn I = 1000 + 666.7 N m:
+    // sqrt(I / k_rot) = 1.53e-6 s. dt = 2e-8 s is far below that (fine increments).
     m.set_time_step(dt);
 }
 

@@ -157,6 +157,29 @@ TEST_CASE("contact: shear = ks x shear displacement up to mu Fn, then capped and
     CHECK(rel_diff(st.shear_force, capped + ks_pair * u * dt) < 1e-6);
 }
 
+TEST_CASE("contact: shear from spin uses the lever arms r + gap/2") {
+    // Both discs spin anticlockwise at w with their centres held: the contact point of j (on
+    // its left) moves -y at w lj, that of i (on its right) +y at w li, li = ri + gap/2,
+    // lj = rj + gap/2, so Δus = -w (li + lj) dt = -w d dt per step with d the centre
+    // distance, and the shear force on j grows along +t = +y by ks w d dt a step.
+    // Here d = 0.02999 m, w = 1e-3 rad/s, dt = 1e-4 s: 5e6 x 1e-3 x 0.02999 x 1e-4 = 1.4995e-5 N
+    // a step.
+    const double overlap = 1.0e-5;
+    auto m = two_discs(overlap);
+    auto& p = m.particles();
+    const double w = 1.0e-3;
+    p.spin[0] = p.spin[1] = w;
+    m.run(10);
+    const double d = (p.position[1] - p.position[0]).norm();
+    const auto& st = m.pair_set<law::LinearContact>().state[0];
+    // 1e-12: ten equal increments, geometry unchanged. Lever arms r without the half gap would
+    // be off by overlap / (2 d) = 1.7e-4.
+    CHECK(rel_diff(st.shear_force, 10.0 * ks_pair * w * d * m.dt()) < 1e-12);
+    CHECK(st.shear_force > 0.0);
+    CHECK_FALSE(st.sliding);
+    CHECK(rel_diff(p.force[1].y(), st.shear_force) < 1e-15);
+}
+
 TEST_CASE("contact: separation resets the shear history") {
     const double overlap = 1.0e-5;
     auto m = two_discs(overlap);

@@ -18,8 +18,9 @@ using doctest::Approx;
 
 namespace {
 
-// Relative comparison (doctest's Approx adds an absolute scale of 1 by default).
-doctest::Approx rel(double x, double eps) { return Approx(x).epsilon(eps).scale(1e-300); }  // 1e-300: 0 == rel(0)
+// Relative comparison: doctest's Approx adds an absolute scale of 1 by default; the tiny
+// scale lets 0 == rel(0).
+doctest::Approx rel(double x, double eps) { return Approx(x).epsilon(eps).scale(1e-300); }
 
 InterfaceMaterial round_material() {
     InterfaceMaterial m;

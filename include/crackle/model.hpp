@@ -73,7 +73,9 @@ public:
     // ---- building a scene ------------------------------------------------------------
     std::uint32_t add_particle(const ParticleSpec<D>& s) {
         dirty_ = true;
-        return particles_.add(s);
+        const auto id = particles_.add(s);
+        if (!nominal_mass_.empty()) nominal_mass_.push_back(particles_.mass[id]);  // density scaling on: keep sizes equal
+        return id;
     }
     Particles& particles() { return particles_; }
     const Particles& particles() const { return particles_; }
@@ -159,8 +161,10 @@ public:
     // ---- running -------------------------------------------------------------------------
     void step() {
         if (!(dt_ > 0.0)) throw InvalidArgument("Model::step: no time step set (call set_time_step or use_critical_fraction)");
-        prepare();
-        if (tracking() && needs_rebuild()) {
+        if (dirty_) {  // particles, bonds or walls added since the time step was set: check it again
+            rebuild();
+            apply_time_step();
+        } else if (tracking() && needs_rebuild()) {
             rebuild();
             apply_time_step();
         }

@@ -37,8 +37,9 @@ constexpr double mohr_coulomb_cohesion(double compressive_strength, double frict
         throw_invalid("compressive_strength", compressive_strength, "must be a finite number >= 0");
     if (!(friction_angle_rad >= 0.0 && friction_angle_rad < std::numbers::pi / 2))
         throw_invalid("friction_angle_rad", friction_angle_rad, "must lie in [0, pi/2)");
-    const double s = std::is_constant_evaluated() ? detail::series_sin(friction_angle_rad) : std::sin(friction_angle_rad);
-    const double c = std::is_constant_evaluated() ? detail::series_cos(friction_angle_rad) : std::cos(friction_angle_rad);
+    const double phi = friction_angle_rad;
+    const double s = std::is_constant_evaluated() ? detail::series_sin(phi) : std::sin(phi);
+    const double c = std::is_constant_evaluated() ? detail::series_cos(phi) : std::cos(phi);
     return compressive_strength * (1.0 - s) / (2.0 * c);
 }
 

@@ -9,7 +9,7 @@
 // limit). Then the pair has failed, carries nothing, and the engine removes it; where the
 // particles touch, the model's contact law (a no-tension frictional contact) takes over.
 //
-// Choices the paper leaves open (documented in docs, tested in tests/test_softening_interface):
+// Choices the paper leaves open (tested in tests/test_softening_interface.cpp):
 //  - Compression is a contact: a compressive normal force is elastic and unlimited, and only
 //    the shear force is checked, against F_c^s (a = pi/2 in Eq 14). In tension a is measured
 //    from the tensile normal force and the shear force. The surface is continuous at Fn = 0.
@@ -23,6 +23,8 @@
 //    Closing past the plastic opening is contact compression.
 //  - If a step would need more plastic displacement than is left (a large step, or U shorter
 //    than the elastic displacement at peak: snap-back), the pair fails in that step.
+//  - Outcomes: `yielded` on the first step past F_max, `failed` on the step the strength runs
+//    out; a step that does both reports `failed` only.
 #include "crackle/core/error.hpp"
 #include "crackle/law/concepts.hpp"
 
@@ -48,7 +50,8 @@ namespace crackle::law {
 // -K (failure at twice the peak displacement), and the work to fail it in pure mode is
 // (1/2) F_c U, twice the elastic energy at peak. Fracture energy per unit area in pure
 // mode I is G = (1/2) sigma_c U, i.e. U = 2 G / sigma_c if G is known.
-// INFINITY for U gives a perfectly plastic interface that never fails.
+// INFINITY for U gives a perfectly plastic interface that never fails (so does a derived U
+// when one strength is INFINITY).
 struct InterfaceMaterial {
     double effective_modulus = 0.0;           // E*, Pa
     double normal_stiffness = 0.0;            // K^n, N/m
@@ -229,12 +232,14 @@ private:
             if (!(sv >= 0.0)) throw_invalid(fmt::format("interface {}", stress), sv, "must be >= 0");
             if (!(fv >= 0.0)) throw_invalid(fmt::format("interface {}", force), fv, "must be >= 0");
             if (sv == 0.0 && fv == 0.0)
-                throw InvalidArgument(fmt::format("interface strength: set {} (Pa) or {} (N) (both are 0)", stress, force));
+                throw InvalidArgument(
+                    fmt::format("interface strength: set {} (Pa) or {} (N) (both are 0)", stress, force));
         };
         strength("tensile_strength", m.tensile_strength, "peak_tensile_force", m.peak_tensile_force);
         strength("shear_strength", m.shear_strength, "peak_shear_force", m.peak_shear_force);
         if (!(m.plastic_displacement_limit >= 0.0))
-            throw_invalid("interface plastic_displacement_limit", m.plastic_displacement_limit, "must be >= 0 (0: derived)");
+            throw_invalid("interface plastic_displacement_limit", m.plastic_displacement_limit,
+                          "must be >= 0 (0: derived from softening_ratio)");
         require_positive("interface softening_ratio", m.softening_ratio);
     }
 };

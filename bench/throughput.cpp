@@ -1,0 +1,136 @@
+// Throughput of the standard scene: particle-steps and bond-steps per second.
+//
+//   throughput [--threads N] [--steps S] [--composition full|reduced] [--repeat K] [--json]
+//
+// Scene (bench/standard_scene.hpp): 128 x 128 bonded hexagonal lattice, discs of 0.25 um,
+// parallel bonds for E = 4 GPa, ks = kn/5, bottom row fixed, top row driven at 5 mm/s,
+// local damping, dt = 0.5 x the computed critical step. Each repeat builds the scene
+// afresh, takes one untimed step (first-step set-up: CSR, result slots) and times `steps`.
+#include "standard_scene.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace crackle;
+
+struct Options {
+    int threads = 1;
+    std::int64_t steps = 10000;
+    int nx = 128, ny = 128;
+    std::string composition = "full";
+    int repeat = 1;
+    bool json = false;
+};
+
+struct Result {
+    std::vector<double> seconds;
+    std::size_t particles = 0, bonds = 0, contacts = 0, active_contacts = 0;
+    double dt = 0.0, critical = 0.0;
+    std::size_t bytes_per_particle = 0, bytes_per_bond = 0, bytes_per_contact = 0;
+    double check = 0.0;  // mean y of the particles at the end, to show runs agree
+};
+
+template <class M>
+Result run(const Options& o) {
+    Result res;
+    for (int rep = 0; rep < o.repeat; ++rep) {
+        M m = bench::make_model<M>();
+        bench::build_scene(m, o.nx, o.ny);
+        m.set_threads(o.threads);
+        const auto ts = m.use_critical_fraction(0.5);
+        m.step();  // untimed: first-step set-up
+        const auto t0 = std::chrono::steady_clock::now();
+        m.run(o.steps);
+        const auto t1 = std::chrono::steady_clock::now();
+        res.seconds.push_back(std::chrono::duration<double>(t1 - t0).count());
+        res.particles = m.size();
+        res.bonds = m.template pair_set<law::ParallelBond>().active_count();
+        res.dt = ts.dt;
+        res.critical = ts.critical;
+        res.bytes_per_particle = m.bytes_per_particle();
+        res.bytes_per_bond = PairSet<law::ParallelBond, 2>::bytes_per_pair();
+        if constexpr (M::has_contacts) {
+            const auto& c = m.template pair_set<law::LinearContact>();
+            res.contacts = c.active_count();
+            res.active_contacts = 0;
+            for (std::size_t k = 0; k < c.size(); ++k) res.active_contacts += c.state[k].normal_force > 0.0;
+            res.bytes_per_contact = PairSet<law::LinearContact, 2>::bytes_per_pair();
+        }
+        double y = 0.0;
+        for (const auto& x : m.particles().position) y += x.y();
+        res.check = y / static_cast<double>(m.size());
+    }
+    return res;
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    CLI::App app{"crackle throughput: particle-steps/s of the standard bonded-lattice scene"};
+    app.add_option("--threads", o.threads, "threads (OpenMP)")->check(CLI::PositiveNumber);
+    app.add_option("--steps", o.steps, "timed steps per repeat")->check(CLI::PositiveNumber);
+    app.add_option("--composition", o.composition,
+                   "full = Laws<LinearContact, ParallelBond> + CellList; reduced = Laws<ParallelBond> + None")
+        ->check(CLI::IsMember({"full", "reduced"}));
+    app.add_option("--repeat", o.repeat, "repeats; reports median and min")->check(CLI::PositiveNumber);
+    app.add_option("--nx", o.nx, "discs per row")->check(CLI::Range(2, 100000));
+    app.add_option("--ny", o.ny, "rows")->check(CLI::Range(2, 100000));
+    app.add_flag("--json", o.json, "print one JSON object");
+    CLI11_PARSE(app, argc, argv);
+
+    const Result r = o.composition == "full" ? run<bench::Full>(o) : run<bench::Reduced>(o);
+    const double med = median(r.seconds);
+    const double mn = *std::min_element(r.seconds.begin(), r.seconds.end());
+    const double ps = static_cast<double>(r.particles) * static_cast<double>(o.steps);
+    const double bs = static_cast<double>(r.bonds) * static_cast<double>(o.steps);
+    const std::size_t rss = bench::peak_rss_bytes();
+    // Extra per pair held by the threaded path (result slots + two CSR entries), not in bytes_per_pair().
+    const std::size_t threaded_extra =
+        sizeof(Vec<2>) + 2 * sizeof(double) + sizeof(PairOutcome) + 2 * sizeof(std::uint32_t);
+
+    if (o.json) {
+        std::string times;
+        for (std::size_t k = 0; k < r.seconds.size(); ++k) times += fmt::format("{}{:.6f}", k ? ", " : "", r.seconds[k]);
+        fmt::print(
+            "{{\"composition\": \"{}\", \"threads\": {}, \"particles\": {}, \"bonds\": {}, \"contacts\": {}, "
+            "\"steps\": {}, \"repeat\": {}, \"dt_s\": {:.6g}, \"critical_dt_s\": {:.6g}, "
+            "\"median_s\": {:.6f}, \"min_s\": {:.6f}, \"seconds\": [{}], "
+            "\"particle_steps_per_s\": {:.6g}, \"particle_steps_per_s_best\": {:.6g}, "
+            "\"bond_steps_per_s\": {:.6g}, \"bytes_per_particle\": {}, \"bytes_per_bond\": {}, "
+            "\"bytes_per_contact\": {}, \"threaded_bytes_per_pair\": {}, \"peak_rss_bytes\": {}, "
+            "\"check_mean_y\": {:.17g}}}\n",
+            o.composition, o.threads, r.particles, r.bonds, r.contacts, o.steps, o.repeat, r.dt, r.critical, med, mn,
+            times, ps / med, ps / mn, bs / med, r.bytes_per_particle, r.bytes_per_bond, r.bytes_per_contact,
+            threaded_extra, rss, r.check);
+        return 0;
+    }
+    fmt::print("crackle throughput: {} composition, {} thread(s)\n", o.composition, o.threads);
+    fmt::print("  scene      {} x {} lattice: {} particles, {} bonds", o.nx, o.ny, r.particles, r.bonds);
+    if (o.composition == "full") fmt::print(", {} contact pairs ({} in compression)", r.contacts, r.active_contacts);
+    fmt::print("\n  time step  dt = {:.4g} s = 0.5 x critical {:.4g} s; {} steps x {} repeat(s)\n", r.dt, r.critical,
+               o.steps, o.repeat);
+    fmt::print("  time       median {:.4f} s, min {:.4f} s\n", med, mn);
+    fmt::print("  rate       {:.2f} M particle-steps/s (best {:.2f} M), {:.2f} M bond-steps/s\n", ps / med * 1e-6,
+               ps / mn * 1e-6, bs / med * 1e-6);
+    fmt::print("  memory     {} B/particle, {} B/bond", r.bytes_per_particle, r.bytes_per_bond);
+    if (o.composition == "full") fmt::print(", {} B/contact", r.bytes_per_contact);
+    fmt::print(" (+{} B/pair for the threaded path's result slots and CSR); peak RSS {:.1f} MiB\n", threaded_extra,
+               static_cast<double>(rss) / (1024.0 * 1024.0));
+    fmt::print("  check      mean y at end {:.12g} m\n", r.check);
+    return 0;
+}

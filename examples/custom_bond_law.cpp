@@ -1,0 +1,193 @@
+// A bond law written by a user, entirely in this file, without touching the library: a
+// brittle central-force spring that snaps at a stretch limit. It satisfies crackle::BondLaw,
+// is composed into a Model with Laws<BrittleSpring>, and pulls a small hexagonal lattice
+// apart in tension until it breaks in two.
+//
+//   custom_bond_law --nx 12 --ny 12 --out out/custom_bond_law
+#include "crackle/crackle.hpp"
+#include "crackle/io/csv.hpp"
+#include "crackle/io/json.hpp"
+#include "crackle/io/plot.hpp"
+#include "crackle/io/png.hpp"
+#include "crackle/io/svg.hpp"
+
+#include "cli_checks.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <exception>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace crackle;
+
+// The law: F = k (d - d0) along the line of centres, no shear, no moment; the bond breaks
+// (and stays broken) when its stretch (d - d0) / d0 reaches its own limit. Written for any
+// dimension: only distance and normal are used.
+struct BrittleSpring {
+    static constexpr PairSource source = PairSource::bonds;  // created explicitly, not by contact
+    static constexpr bool produces_torque = false;            // so the model carries no rotation
+    static constexpr bool can_break = true;                   // so the model keeps an event log
+    static constexpr const char* name = "brittle_spring";
+
+    struct Params {
+        double k;        // N/m
+        double rest;     // m, centre distance when bonded
+        double limit;    // stretch at which it snaps
+    };
+    struct State {
+        double force = 0.0;  // N, tension positive
+        bool broken = false;
+    };
+
+    double spring = 1.0e6;        // N/m, for bonds made from the material
+    double stretch_limit = 0.01;
+
+    Params make_params(const PairContext& c) const { return {spring, c.distance, stretch_limit}; }
+
+    template <int D>
+    PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
+        PairResult<D> r;
+        if (s.broken) return r;
+        const double stretch = g.distance - p.rest;
+        if (stretch >= p.limit * p.rest) {
+            s = State{0.0, true};
+            r.outcome = PairOutcome::broke_tension;  // the engine records the event and removes the pair
+            return r;
+        }
+        s.force = p.k * stretch;
+        r.force_on_j = -s.force * g.normal;  // a stretched spring pulls j back toward i
+        return r;
+    }
+    PairStiffness stiffness(const Params& p, const State& s) const {
+        return s.broken ? PairStiffness{} : PairStiffness{p.k, 0.0, 0.0};  // for the critical time step
+    }
+    double strain_energy(const Params& p, const State& s) const {
+        return s.broken ? 0.0 : 0.5 * s.force * s.force / p.k;
+    }
+};
+static_assert(BondLaw<BrittleSpring, 2>, "BrittleSpring must model crackle::BondLaw");
+static_assert(BondLaw<BrittleSpring, 3>);
+
+using SpringModel = Model<Dim<2>, storage::SoA, neighbour::None, Laws<BrittleSpring>, integrate::Leapfrog<damping::Local>>;
+static_assert(!SpringModel::has_rotation && SpringModel::has_events);
+
+int main(int argc, char** argv) {
+    CLI::App app{"A user-defined brittle spring bond law pulling a hexagonal lattice apart"};
+    int nx = 12, ny = 12;
+    unsigned seed = 1;
+    double radius = 1e-3, k = 1e6, limit = 0.01, scatter = 0.2, velocity = 2e-3, max_strain = 0.05;
+    std::string out = "out/custom_bond_law";
+    app.add_option("--nx", nx, "discs per row")->check(CLI::Range(3, 10000))->capture_default_str();
+    app.add_option("--ny", ny, "rows")->check(CLI::Range(3, 10000))->capture_default_str();
+    app.add_option("--radius", radius, "disc radius (m)")->check(examples::positive())->capture_default_str();
+    app.add_option("--k", k, "spring stiffness (N/m)")->check(examples::positive())->capture_default_str();
+    app.add_option("--limit", limit, "mean stretch limit")->check(examples::number_in(0.0, 1.0, true))->capture_default_str();
+    app.add_option("--scatter", scatter, "relative spread of the limits (uniform, +-scatter/2)")
+        ->check(examples::number_in(0.0, 1.0))->capture_default_str();
+    app.add_option("--seed", seed, "random seed of the limits")->capture_default_str();
+    app.add_option("--velocity", velocity, "speed of the pulled top row (m/s)")->check(examples::positive())->capture_default_str();
+    app.add_option("--max-strain", max_strain, "stop at this nominal strain at the latest")
+        ->check(examples::number_in(0.0, 1.0, true))->capture_default_str();
+    app.add_option("--out", out, "output directory")->capture_default_str();
+    CLI11_PARSE(app, argc, argv);
+
+    try {
+        namespace fs = std::filesystem;
+        const fs::path dir(out);
+        fs::create_directories(dir);
+        const double density = 2500.0;
+        const auto lat = specimen::make_hex_lattice({nx, ny, radius, density, 0});
+        SpringModel model{BrittleSpring{k, limit}};
+        for (const auto& x : lat.positions) model.add_particle({x, radius, density});
+        // Bonds with their own Params: each gets a limit scattered about the mean, so the
+        // crack starts at the weakest bond rather than everywhere at once.
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<double> u(-0.5, 0.5);
+        for (const auto& [i, j] : lat.neighbours) {
+            const double d = (lat.positions[j] - lat.positions[i]).norm();
+            model.bond<BrittleSpring>(i, j, BrittleSpring::Params{k, d, limit * (1.0 + scatter * u(rng))});
+        }
+        // Grips: the bottom row held, the top row pulled up at constant velocity.
+        auto& p = model.particles();
+        std::vector<std::uint32_t> top;
+        for (int c = 0; c < nx; ++c) {
+            p.fixity[lat.index(c, 0)] = fix_translation;
+            const auto t = lat.index(c, ny - 1);
+            p.fixity[t] = fix_translation;
+            p.velocity[t] = {0.0, velocity};
+            top.push_back(t);
+        }
+        model.use_critical_fraction(0.5);
+        const double length = lat.row_spacing() * (ny - 1);
+        const auto steps_max = static_cast<std::int64_t>(max_strain * length / (velocity * model.dt())) + 1;
+        const std::int64_t every = std::max<std::int64_t>(1, steps_max / 2000);
+
+        io::CsvWriter csv(dir / "force_strain.csv", {"step", "strain", "force_N", "broken_pairs"});
+        std::vector<double> strains, forces;
+        double peak = 0.0, peak_strain = 0.0;
+        std::int64_t s = 0;
+        int failed = 0;  // records in a row with the force below 10 % of its peak
+        while (s < steps_max && failed < 10) {
+            model.step();
+            if (++s % every) continue;
+            double f = 0.0;  // the lattice pulls the top row down: the grip force is minus that
+            for (const auto t : top) f -= p.force[t].y();
+            const double strain = (p.position[top[0]].y() - lat.positions[top[0]].y()) / length;
+            const auto broken = model.events().removals();
+            csv.row(s, strain, f, broken);
+            strains.push_back(strain), forces.push_back(f);
+            if (f > peak) peak = f, peak_strain = strain;
+            // Failed once the force stays below 10 % of its peak (a ligament left hinging on
+            // central springs may still carry a little, so "exactly zero" can take forever).
+            failed = (broken > 0 && f < 0.1 * peak) ? failed + 1 : 0;
+        }
+        const auto broken = model.events().removals();
+        fmt::print("{} discs, {} brittle springs: peak force {:.4g} N at strain {:.4g}; {} springs broke; {} steps; {}\n",
+                   model.size(), lat.neighbours.size(), peak, peak_strain, broken, s,
+                   failed ? "failed (force < 10 % of peak)" : "stopped at max strain");
+
+        io::JsonSummary sum;
+        sum.set("law", BrittleSpring::name)
+            .set("particles", model.size())
+            .set("bonds", lat.neighbours.size())
+            .set("broken_pairs", broken)
+            .set("peak_force_N", peak)
+            .set("peak_strain", peak_strain)
+            .set("failed", failed ? 1 : 0)
+            .set("steps", s)
+            .set("dt_s", model.dt())
+            .set("spring_N_m", k)
+            .set("stretch_limit", limit)
+            .set("scatter", scatter)
+            .set("seed", seed);
+        sum.write(dir / "summary.json");
+
+        io::LinePlot plot;
+        plot.title("Lattice of brittle springs in tension").xlabel("nominal strain").ylabel("grip force (N)")
+            .add_series("BrittleSpring (user law)", strains, forces);
+        plot.write(dir / "force_strain.svg");
+        io::svg_to_png(dir / "force_strain.svg", dir / "force_strain.png");
+
+        io::ParticleSnapshot<2> snap;
+        snap.position = p.position;
+        snap.radius = p.radius;
+        snap.phase = p.phase;
+        std::vector<io::DamageMark> marks;
+        for (const auto& e : model.events().events()) marks.push_back({e.position, io::DamageMark::matrix_crack});
+        io::SvgOptions so;
+        so.length_unit = 1e-3;
+        so.unit_label = "mm";
+        so.title = fmt::format("{} broken springs", broken);
+        so.palette = io::PhasePalette({{"disc", "#f6eeb0", "#c8b964"}});
+        io::write_svg(dir / "final.svg", snap, marks, {}, so);
+        return 0;
+    } catch (const std::exception& e) {
+        fmt::print(stderr, "custom_bond_law: error: {}\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,387 @@
+#pragma once
+// Radius-expansion packing (paper section 3.1, Eq 21; PFC's classic specimen genesis):
+//  1. Final radii are drawn uniform in [min_radius, max_radius]; their count N is the one that
+//     fills the box to the target porosity (paper: 0.2-0.332 um after expansion).
+//  2. Particles are placed at random with the radii divided by `expansion` (paper: 2, i.e.
+//     0.1-0.166 um), without overlap (random sequential addition), inside four frictionless walls.
+//  3. Radii grow in `stages`; each multiplier is Eq 21, m = sqrt((1 - n) / (1 - n0)), with n0
+//     the current porosity, so the last stage lands on the target exactly (porosity here is
+//     PFC's: 1 - sum(pi r^2) / box area, overlaps counted twice). Between stages the assembly
+//     relaxes (local damping); after the last it cycles until the unbalanced-force ratio
+//     (measure::unbalanced_force_ratio, PFC's) is below `equilibrium_ratio`.
+// Contacts are frictionless during packing (friction 0 densifies and is common practice), with
+// the stiffness the bonded specimen will use, so the locked-in contact forces stay balanced
+// after bonding. All random draws are our own on std::mt19937_64: a seed gives the same
+// packing with any standard library.
+#include "crackle/boundary/wall.hpp"
+#include "crackle/core/error.hpp"
+#include "crackle/integrate/damping.hpp"
+#include "crackle/integrate/leapfrog.hpp"
+#include "crackle/law/linear_contact.hpp"
+#include "crackle/measure/energy.hpp"
+#include "crackle/model.hpp"
+#include "crackle/neighbour/cell_list.hpp"
+#include "crackle/specimen/fibre_layout.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace crackle::specimen {
+
+// Porosities accepted. Below 0.08 the target needs overlaps of several % of a radius (a
+// packing under large pressure); above 0.40 the discs stay far from touching and no bonded
+// solid can be made from them. Random close packing of these discs is near 0.16.
+inline constexpr double min_packing_porosity = 0.08;
+inline constexpr double max_packing_porosity = 0.40;
+
+struct PackingSpec {
+    double width = 63e-6;       // m, box inside the walls (x); the paper's 63 um sample
+    double height = 0.0;        // m; 0: square (= width)
+    double porosity = 0.16;     // target n (PFC's default for dense 2D specimens)
+    double min_radius = 0.2e-6; // m, after expansion [paper 3.1: 0.1-0.166 um placed, x2]
+    double max_radius = 0.332e-6;
+    double expansion = 2.0;     // placed radius = final radius / expansion
+    int stages = 3;             // radius multiplications (the last is the exact Eq 21 step)
+    double density = 1200.0;    // kg/m^3 (epoxy; mass only sets the time scale here)
+    double contact_modulus = 4e9;   // Pa, E*: particle kn = 2 E* t, pair kn = E* t (Table 2, matrix)
+    double wall_stiffness = 0.0;    // N/m; 0: the particle kn (2 E* t)
+    double damping = 0.7;           // local damping alpha
+    double time_step_fraction = 0.8;  // of the critical step, recomputed on every rebuild
+    double stage_ratio = 1e-2;        // relaxation target between stages
+    long stage_steps = 3000;          // at most this many steps per intermediate stage
+    double equilibrium_ratio = 1e-3;  // final criterion: unbalanced-force ratio below this
+    long max_steps = 100000;          // total cycles; more throws IterationLimitError
+    long check_interval = 100;        // steps between equilibrium checks
+    int max_placement_tries = 10000;  // random positions tried per particle before giving up
+    std::uint64_t seed = 1;
+    int threads = 1;
+};
+
+// A packing as plain data (SI): positions inside [0, width] x [0, height], plus its numbers.
+struct Packing {
+    double width = 0.0, height = 0.0;
+    std::vector<Vec<2>> position;
+    std::vector<double> radius;
+    std::vector<std::uint16_t> phase;  // 0 matrix; an RVE assigns 1 to fibre particles
+    std::uint64_t seed = 0;
+    // How it was made (zero when read from a file).
+    double unbalanced_force_ratio = 0.0;  // at the end of packing
+    long steps = 0;                       // cycles used, all stages
+    double wall_stress = 0.0;             // Pa, mean normal stress on the four walls at the end
+
+    std::size_t size() const { return position.size(); }
+};
+
+// PFC porosity: 1 - sum of disc areas / box area (overlaps counted twice).
+inline double porosity(const Packing& p) {
+    double a = 0.0;
+    for (double r : p.radius) a += std::numbers::pi * r * r;
+    return 1.0 - a / (p.width * p.height);
+}
+
+// Overlapping pairs (gap < 0) and near pairs, found with a cell list; pairs (i < j) sorted.
+inline std::vector<IndexPair> pairs_within(const Packing& p, double max_gap) {
+    neighbour::CellList cl;
+    cl.skin_length = std::max(max_gap, 1e-300);
+    std::vector<IndexPair> out;
+    cl.build(p.position, p.radius, out);
+    std::erase_if(out, [&](const IndexPair& q) {
+        const double gap = (p.position[q.second] - p.position[q.first]).norm() - p.radius[q.first] - p.radius[q.second];
+        return !(gap < max_gap);
+    });
+    return out;
+}
+
+struct ContactStats {
+    std::size_t contacts = 0;     // overlapping particle pairs
+    double coordination = 0.0;    // 2 contacts / particles
+    double mechanical_coordination = 0.0;  // the same without rattlers (PFC's C_m)
+    std::size_t rattlers = 0;     // particles with fewer than 2 contacts, removed repeatedly
+    double mean_overlap = 0.0;    // over contacts, as a fraction of the smaller radius
+    double max_overlap = 0.0;
+    double overlap_corrected_porosity = 0.0;  // overlapping lens areas counted once
+};
+
+inline ContactStats contact_stats(const Packing& p) {
+    ContactStats s;
+    const auto pairs = pairs_within(p, 0.0);
+    std::vector<int> z(p.size(), 0);
+    double lens = 0.0;
+    for (const auto& [i, j] : pairs) {
+        ++z[i], ++z[j];
+        const double ri = p.radius[i], rj = p.radius[j], d = (p.position[j] - p.position[i]).norm();
+        const double ov = (ri + rj - d) / std::min(ri, rj);
+        s.mean_overlap += ov;
+        s.max_overlap = std::max(s.max_overlap, ov);
+        // Lens area of two intersecting circles (a smaller one inside is its whole disc).
+        if (d <= std::abs(ri - rj)) lens += std::numbers::pi * std::min(ri, rj) * std::min(ri, rj);
+        else {
+            const double a = ri * ri * std::acos(std::clamp((d * d + ri * ri - rj * rj) / (2 * d * ri), -1.0, 1.0));
+            const double b = rj * rj * std::acos(std::clamp((d * d + rj * rj - ri * ri) / (2 * d * rj), -1.0, 1.0));
+            lens += a + b - 0.5 * std::sqrt(std::max(0.0, (-d + ri + rj) * (d + ri - rj) * (d - ri + rj) * (d + ri + rj)));
+        }
+    }
+    s.contacts = pairs.size();
+    const double n = static_cast<double>(p.size());
+    s.coordination = n > 0 ? 2.0 * static_cast<double>(pairs.size()) / n : 0.0;
+    s.mean_overlap = pairs.empty() ? 0.0 : s.mean_overlap / static_cast<double>(pairs.size());
+    s.overlap_corrected_porosity = porosity(p) + lens / (p.width * p.height);
+    // Rattlers: particles with < 2 contacts, removed until none is left (their removal can
+    // make neighbours rattlers too); C_m counts the contacts among the rest.
+    std::vector<char> gone(p.size(), 0);
+    for (bool changed = true; changed;) {
+        changed = false;
+        for (std::size_t i = 0; i < p.size(); ++i)
+            if (!gone[i] && z[i] < 2) {
+                gone[i] = 1, changed = true, ++s.rattlers;
+                for (const auto& [a, b] : pairs)
+                    if (a == i && !gone[b]) --z[b];
+                    else if (b == i && !gone[a]) --z[a];
+            }
+    }
+    std::size_t kept = 0, cm = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) kept += !gone[i];
+    for (const auto& [a, b] : pairs) cm += !gone[a] && !gone[b];
+    s.mechanical_coordination = kept ? 2.0 * static_cast<double>(cm) / static_cast<double>(kept) : 0.0;
+    return s;
+}
+
+struct HistogramBin {
+    double lo, hi;  // m
+    std::size_t count;
+};
+
+// Radii in `bins` equal bins over [lo, hi] (the spec's range); values outside go to the ends.
+inline std::vector<HistogramBin> radius_histogram(const Packing& p, int bins, double lo, double hi) {
+    if (bins < 1) throw_invalid("histogram bins", bins, "must be >= 1");
+    if (!(hi > lo)) throw InvalidArgument(fmt::format("radius histogram: need lo < hi, got [{}, {}]", lo, hi));
+    std::vector<HistogramBin> h(static_cast<std::size_t>(bins));
+    for (int b = 0; b < bins; ++b) h[b] = {lo + (hi - lo) * b / bins, lo + (hi - lo) * (b + 1) / bins, 0};
+    for (double r : p.radius) ++h[std::clamp(static_cast<int>((r - lo) / (hi - lo) * bins), 0, bins - 1)].count;
+    return h;
+}
+
+// The packing composition: frictionless linear contacts, local damping.
+using PackingModel = Model<Dim<2>, storage::SoA, neighbour::CellList, Laws<law::LinearContact>,
+                           integrate::Leapfrog<damping::Local>>;
+
+// Cycles `model` until the unbalanced-force ratio is below `ratio`, checking every `every`
+// steps. Returns the steps used; stops (returns) after `max_steps` without throwing.
+template <class M>
+long cycle_until(M& model, double ratio, long max_steps, long every, double* final_ratio = nullptr) {
+    long used = 0;
+    double r = measure::unbalanced_force_ratio(model);
+    while (!(r < ratio) && used < max_steps) { if (getenv("CRK_TRACE") && used % 1000 == 0) fprintf(stderr, "  %ld %.3g dt=%.3g\n", used, r, model.dt());
+        const long n = std::min(every, max_steps - used);
+        if (getenv("CRK_KD")) {
+            static double prev = 0.0;
+            for (long q = 0; q < n; ++q) {
+                model.step();
+                auto& pp = model.particles();
+                double ke = 0.0;
+                for (std::size_t i = 0; i < pp.size(); ++i) ke += pp.mass[i] * pp.velocity[i].squaredNorm();
+                if (ke < prev) { for (auto& v : pp.velocity) v.setZero(); ke = 0.0; }
+                prev = ke;
+            }
+        } else if (getenv("CRK_FIRE")) {
+            static double alpha = 0.1; static long npos = 0;
+            for (long q = 0; q < n; ++q) {
+                model.step();
+                auto& pp = model.particles();
+                double P = 0, vv = 0, ff = 0;
+                for (std::size_t i = 0; i < pp.size(); ++i) { P += pp.force[i].dot(pp.velocity[i]); vv += pp.velocity[i].squaredNorm(); ff += pp.force[i].squaredNorm(); }
+                if (P > 0) {
+                    const double c = ff > 0 ? alpha * std::sqrt(vv / ff) : 0.0;
+                    for (std::size_t i = 0; i < pp.size(); ++i) pp.velocity[i] = (1 - alpha) * pp.velocity[i] + c * pp.force[i];
+                    if (++npos > 5) alpha *= 0.99;
+                } else { for (auto& v : pp.velocity) v.setZero(); alpha = 0.1; npos = 0; }
+            }
+        } else model.run(n);
+        used += n;
+        if (getenv("CRK_QUENCH")) { auto& pp = model.particles(); for (std::size_t i = 0; i < pp.size(); ++i) if (pp.force[i].squaredNorm() == 0.0) pp.velocity[i].setZero(); }
+        r = measure::unbalanced_force_ratio(model);
+    }
+    if (final_ratio) *final_ratio = r;
+    return used;
+}
+
+namespace detail {
+
+inline void validate(const PackingSpec& s) {
+    require_positive("packing width", s.width);
+    if (s.height != 0.0) require_positive("packing height", s.height);
+    if (!(s.porosity >= min_packing_porosity && s.porosity <= max_packing_porosity))
+        throw InvalidArgument(fmt::format("invalid porosity = {}: must lie in [{}, {}] (below, the discs overlap "
+                                          "heavily; above, they do not touch)",
+                                          s.porosity, min_packing_porosity, max_packing_porosity));
+    require_positive("min_radius", s.min_radius);
+    require_positive("max_radius", s.max_radius);
+    if (s.max_radius < s.min_radius)
+        throw InvalidArgument(fmt::format("invalid max_radius = {}: below min_radius = {}", s.max_radius, s.min_radius));
+    const double side = std::min(s.width, s.height > 0 ? s.height : s.width);
+    if (side < 10.0 * s.max_radius)
+        throw InvalidArgument(fmt::format("invalid box: side {} m is too small for particles of radius up to {} m "
+                                          "(need at least 5 largest diameters, {} m)",
+                                          side, s.max_radius, 10.0 * s.max_radius));
+    // Random sequential addition jams near 0.55 area fraction: the placed discs must fit easily.
+    const double placed = (1.0 - s.porosity) / (s.expansion * s.expansion);
+    if (!(s.expansion >= 1.0) || placed > 0.45)
+        throw InvalidArgument(fmt::format("invalid expansion = {}: placed discs would cover {:.3f} of the box; "
+                                          "need expansion >= 1 and at most 0.45 (expansion >= {:.3f})",
+                                          s.expansion, placed, std::sqrt((1.0 - s.porosity) / 0.45)));
+    if (s.stages < 1) throw_invalid("packing stages", s.stages, "must be >= 1");
+    require_positive("packing density", s.density);
+    require_positive("contact_modulus", s.contact_modulus);
+    require_non_negative("wall_stiffness", s.wall_stiffness);
+    require_in_range("packing damping", s.damping, 0.0, 1.0);
+    require_in_range("time_step_fraction", s.time_step_fraction, 1e-3, 1.0);
+    require_positive("stage_ratio", s.stage_ratio);
+    require_positive("equilibrium_ratio", s.equilibrium_ratio);
+    if (s.stage_steps < 0) throw_invalid("stage_steps", static_cast<double>(s.stage_steps), "must be >= 0");
+    if (s.max_steps < 1) throw_invalid("max_steps", static_cast<double>(s.max_steps), "must be >= 1");
+    if (s.check_interval < 1) throw_invalid("check_interval", static_cast<double>(s.check_interval), "must be >= 1");
+    if (s.max_placement_tries < 1) throw_invalid("max_placement_tries", s.max_placement_tries, "must be >= 1");
+    if (s.threads < 1) throw_invalid("threads", s.threads, "must be >= 1");
+}
+
+// Step 2: random sequential addition of discs of radius r[i] in [0, W] x [0, H].
+inline std::vector<Vec<2>> place_without_overlap(const std::vector<double>& r, double W, double H, int tries,
+                                                 std::mt19937_64& rng) {
+    const double rmax = *std::max_element(r.begin(), r.end());
+    const double cell = 2.0 * rmax;
+    const int nx = std::max(1, static_cast<int>(W / cell)), ny = std::max(1, static_cast<int>(H / cell));
+    std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nx) * ny);
+    auto cx = [&](double x) { return std::clamp(static_cast<int>(x / W * nx), 0, nx - 1); };
+    auto cy = [&](double y) { return std::clamp(static_cast<int>(y / H * ny), 0, ny - 1); };
+    std::vector<Vec<2>> x(r.size());
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        bool placed = false;
+        for (int t = 0; t < tries && !placed; ++t) {
+            const Vec<2> p(r[i] + uniform01(rng) * (W - 2 * r[i]), r[i] + uniform01(rng) * (H - 2 * r[i]));
+            placed = true;
+            for (int gy = std::max(0, cy(p.y()) - 1); placed && gy <= std::min(ny - 1, cy(p.y()) + 1); ++gy)
+                for (int gx = std::max(0, cx(p.x()) - 1); placed && gx <= std::min(nx - 1, cx(p.x()) + 1); ++gx)
+                    for (auto j : grid[gx + nx * gy])
+                        if ((x[j] - p).squaredNorm() < (r[i] + r[j]) * (r[i] + r[j])) { placed = false; break; }
+            if (placed) {
+                x[i] = p;
+                grid[cx(p.x()) + nx * cy(p.y())].push_back(static_cast<std::uint32_t>(i));
+            }
+        }
+        if (!placed)
+            throw IterationLimitError(fmt::format("radius expansion: particle {} of {} found no free place after "
+                                                  "max_placement_tries = {} random positions",
+                                                  i, r.size(), tries));
+    }
+    return x;
+}
+
+// Multiplies every radius by m, keeping the density (mass ~ r^2, inertia ~ r^4).
+template <class M>
+void scale_radii(M& model, double m) {
+    auto& p = model.particles();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        p.radius[i] *= m;
+        p.mass[i] *= m * m;
+        p.inv_mass[i] = 1.0 / p.mass[i];
+        if constexpr (M::has_rotation) {
+            p.inertia[i] *= m * m * m * m;
+            p.inv_inertia[i] = 1.0 / p.inertia[i];
+        }
+    }
+}
+
+template <class M>
+double model_porosity(const M& model, double area) {
+    double a = 0.0;
+    for (double r : model.particles().radius) a += std::numbers::pi * r * r;
+    return 1.0 - a / area;
+}
+
+}  // namespace detail
+
+inline Packing pack_radius_expansion(const PackingSpec& spec) {
+    detail::validate(spec);
+    const double W = spec.width, H = spec.height > 0 ? spec.height : spec.width, area = W * H;
+    std::mt19937_64 rng(spec.seed);
+
+    // Step 1: N from the target and the mean disc area of the uniform radius distribution.
+    const double a = spec.min_radius, b = spec.max_radius;
+    const double mean_disc = std::numbers::pi * (a * a + a * b + b * b) / 3.0;
+    const auto n = static_cast<std::size_t>(std::llround((1.0 - spec.porosity) * area / mean_disc));
+    std::vector<double> r(n);
+    for (auto& v : r) v = (a + (b - a) * detail::uniform01(rng)) / spec.expansion;
+    const auto x = detail::place_without_overlap(r, W, H, spec.max_placement_tries, rng);
+
+    PackingModel model{law::LinearContact(law::ContactMaterial{2.0 * spec.contact_modulus, 0.0, 0.0})};
+    model.integrator().damping = damping::Local(spec.damping);
+    model.neighbour_search().skin_fraction = 0.25;
+    for (std::size_t i = 0; i < n; ++i) model.add_particle({x[i], r[i], spec.density, 0});
+    const double kw = spec.wall_stiffness > 0 ? spec.wall_stiffness : 2.0 * spec.contact_modulus;
+    model.add_wall(make_wall<2>("left", {0.0, 0.0}, {1.0, 0.0}, kw));
+    model.add_wall(make_wall<2>("right", {W, 0.0}, {-1.0, 0.0}, kw));
+    model.add_wall(make_wall<2>("bottom", {0.0, 0.0}, {0.0, 1.0}, kw));
+    model.add_wall(make_wall<2>("top", {0.0, H}, {0.0, -1.0}, kw));
+    model.set_threads(spec.threads);
+
+    // Step 3: stages. Intermediate stages aim at equal shares of the total multiplier.
+    long used = 0;
+    double ratio = 0.0;
+    const double n0 = detail::model_porosity(model, area);
+    for (int k = 1; k <= spec.stages; ++k) {
+        const double total = std::sqrt((1.0 - spec.porosity) / (1.0 - n0));
+        const double target =
+            k == spec.stages ? spec.porosity : 1.0 - (1.0 - n0) * std::pow(total, 2.0 * k / spec.stages);
+        double target2 = target;
+        if (getenv("CRK_PHI") && !(k == spec.stages)) { std::vector<double> v; std::string e = getenv("CRK_PHI"); size_t pos = 0; while (pos < e.size()) { size_t c = e.find(',', pos); if (c == std::string::npos) c = e.size(); v.push_back(atof(e.substr(pos, c - pos).c_str())); pos = c + 1; } target2 = 1.0 - v[k-1]; }
+        const double m = std::sqrt((1.0 - target2) / (1.0 - detail::model_porosity(model, area)));  // Eq 21
+        if (getenv("CRK_PHI")) fprintf(stderr, "stage %d phi %.3f used %ld\n", k, 1-target2, used);
+        auto ds = [&] { if (getenv("CRK_DS")) { const double c = model.time_step_report().critical; model.set_time_step(spec.time_step_fraction * c * atof(getenv("CRK_DS")), {spec.time_step_fraction, true}); } };
+        if (k > 1) model.use_critical_fraction(spec.time_step_fraction);
+        detail::scale_radii(model, m);
+        model.rebuild();
+        model.use_critical_fraction(spec.time_step_fraction);
+        ds();
+        const bool last = k == spec.stages;
+        if (last && getenv("CRK_PRE")) { used += cycle_until(model, atof(getenv("CRK_PRE")), spec.max_steps, spec.check_interval, &ratio); fprintf(stderr, "pre %ld\n", used);}
+        if (last && getenv("CRK_FRIC")) {
+            const double mu = atof(getenv("CRK_FRIC"));
+            auto& law = model.law<law::LinearContact>();
+            law.materials[0].friction = mu; law.materials[0].ks = law.materials[0].kn / 2.0;
+            auto& set = model.pair_set<law::LinearContact>();
+            for (auto& q : set.params) { q.friction = mu; q.ks = q.kn / 2.0; }
+            model.use_critical_fraction(spec.time_step_fraction);
+            ds();
+        }
+        const long budget = last ? spec.max_steps - used : std::min(spec.stage_steps, spec.max_steps - used);
+        used += cycle_until(model, last ? spec.equilibrium_ratio : spec.stage_ratio, budget, spec.check_interval,
+                            &ratio);
+        if (last && !(ratio < spec.equilibrium_ratio))
+            throw IterationLimitError(fmt::format(
+                "radius expansion: not in equilibrium after max_steps = {} cycles (unbalanced-force ratio {:.3g}, "
+                "criterion {:.3g}); raise max_steps or relax equilibrium_ratio",
+                spec.max_steps, ratio, spec.equilibrium_ratio));
+    }
+
+    Packing out;
+    out.width = W;
+    out.height = H;
+    out.seed = spec.seed;
+    out.position = model.particles().position;
+    out.radius = model.particles().radius;
+    out.phase.assign(n, 0);
+    out.unbalanced_force_ratio = ratio;
+    out.steps = used;
+    double stress = 0.0;
+    for (const auto& w : model.walls()) stress += w.normal_force() / (std::abs(w.normal.x()) > 0.5 ? H : W);
+    out.wall_stress = stress / 4.0;
+    return out;
+}
+
+}  // namespace crackle::specimen

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Builds and runs the main experiment; its results go to out/<example>/ (summary.json, CSV,
+# pictures, VTK). Extra arguments are passed to the example. JOBS sets the build parallelism.
+set -euo pipefail
+example=lattice_compression  # the main experiment: a program in examples/
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+jobs=${JOBS:-2}
+
+bash scripts/install-deps.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build --target "$example" -j"$jobs"
+mkdir -p "out/$example"
+./build/examples/"$example" --out "out/$example" "$@"
+echo "run-main: results in out/$example/"

@@ -1,0 +1,72 @@
+# Builds and runs the consumer in this folder against crackle, as a user would.
+#   cmake -DMODE=find_package|add_subdirectory -DCRACKLE_SOURCE_DIR=<crackle's source tree>
+#         -DCRACKLE_BUILD_DIR=<a configured crackle build tree> -DWORK_DIR=<scratch folder>
+#         [-DGENERATOR=<cmake generator>] [-DCXX_COMPILER=<path>] -P run_package_test.cmake
+# find_package: installs CRACKLE_BUILD_DIR into WORK_DIR/prefix and points CMAKE_PREFIX_PATH
+# there. add_subdirectory: hands the consumer CRACKLE_SOURCE_DIR. WORK_DIR is wiped first.
+cmake_minimum_required(VERSION 3.20)
+
+foreach(var MODE CRACKLE_SOURCE_DIR WORK_DIR)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "run_package_test.cmake: pass -D${var}=...")
+  endif()
+endforeach()
+
+function(run_step what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(NOT rc EQUAL 0)
+    string(JOIN " " command ${ARGN})
+    message(FATAL_ERROR "${what} failed (${rc}):\n  ${command}\n${out}")
+  endif()
+  message(STATUS "${what}: ok")
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+
+set(consumer_args -DCMAKE_BUILD_TYPE=Release)
+if(GENERATOR)
+  list(APPEND consumer_args -G "${GENERATOR}")
+endif()
+if(CXX_COMPILER)
+  list(APPEND consumer_args "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}")
+endif()
+
+file(REMOVE_RECURSE "${WORK_DIR}")
+set(prefix "${WORK_DIR}/prefix")
+if(MODE STREQUAL "find_package")
+  if(NOT DEFINED CRACKLE_BUILD_DIR)
+    message(FATAL_ERROR "run_package_test.cmake: MODE=find_package needs -DCRACKLE_BUILD_DIR=...")
+  endif()
+  run_step("install crackle into ${prefix}" ${CMAKE_COMMAND} --install "${CRACKLE_BUILD_DIR}" --prefix "${prefix}")
+  # The installed package must not point back into the source tree.
+  file(GLOB_RECURSE exported "${prefix}/*/crackleTargets.cmake")
+  if(NOT exported)
+    message(FATAL_ERROR "no crackleTargets.cmake under ${prefix}")
+  endif()
+  list(GET exported 0 exported)
+  file(READ "${exported}" targets)
+  string(FIND "${targets}" "${CRACKLE_SOURCE_DIR}" at)
+  if(at GREATER -1)
+    message(FATAL_ERROR "${exported} refers to the source tree ${CRACKLE_SOURCE_DIR}")
+  endif()
+  list(APPEND consumer_args "-DCMAKE_PREFIX_PATH=${prefix}")
+elseif(MODE STREQUAL "add_subdirectory")
+  list(APPEND consumer_args "-DCRACKLE_SOURCE_DIR=${CRACKLE_SOURCE_DIR}")
+else()
+  message(FATAL_ERROR "run_package_test.cmake: MODE must be find_package or add_subdirectory, not '${MODE}'")
+endif()
+
+run_step("configure the consumer" ${CMAKE_COMMAND} -S "${CMAKE_CURRENT_LIST_DIR}" -B "${WORK_DIR}/build" ${consumer_args})
+if(MODE STREQUAL "find_package")
+  # It must have found the crackle just installed, not another one on the system.
+  file(STRINGS "${WORK_DIR}/build/CMakeCache.txt" found REGEX "^crackle_DIR:")
+  string(FIND "${found}" "${prefix}/" at)
+  if(NOT at GREATER -1)
+    message(FATAL_ERROR "the consumer found crackle elsewhere (${found}), not in ${prefix}")
+  endif()
+endif()
+run_step("build the consumer" ${CMAKE_COMMAND} --build "${WORK_DIR}/build")
+if(step_output MATCHES "warning:")
+  message(FATAL_ERROR "the consumer built with warnings:\n${step_output}")
+endif()
+run_step("run the consumer" "${WORK_DIR}/build/two_discs")
+message(STATUS "${step_output}")
