@@ -7,7 +7,7 @@
 //   bare_kernel [--steps S] [--repeat K] [--nx N] [--ny N] [--json]
 //
 // Per bond: centre distance and normal, relative velocity at the contact point (spins
-// included), normal force in total form from the rest distance, shear force and moment
+// included, lever arms from each particle's own radius), normal force in total form from the rest distance, shear force and moment
 // incremental; forces and torques scattered to both particles. Per particle: leapfrog
 // with local damping (alpha 0.7) for translation and rotation, fixed particles moving at
 // their prescribed velocity. dt = 0.5 x min(sqrt(m / sum(kn + ks)), sqrt(I / sum(ks r^2 + kn I_b))).
@@ -28,7 +28,7 @@ constexpr double radius = 0.25e-6, density = 2500.0, modulus = 4e9, ratio = 5.0,
 
 struct Scene {
     std::size_t n = 0;
-    std::vector<double> x, y, vx, vy, fx, fy, w, t, inv_m, inv_i, free;  // free: 1 = integrate, 0 = prescribed
+    std::vector<double> x, y, vx, vy, fx, fy, w, t, r, inv_m, inv_i, free;  // free: 1 = integrate, 0 = prescribed
     std::vector<std::uint32_t> bi, bj;
     std::vector<double> kn, ks, kni, rest, fs, mom;  // per bond
     double dt = 0.0;
@@ -53,6 +53,7 @@ Scene build(int nx, int ny) {
     s.fy.assign(s.n, 0.0);
     s.w.assign(s.n, 0.0);
     s.t.assign(s.n, 0.0);
+    s.r.assign(s.n, radius);
     s.inv_m.assign(s.n, 1.0 / mass);
     s.inv_i.assign(s.n, 1.0 / inertia);
     auto idx = [&](int col, int row) { return static_cast<std::uint32_t>(row * nx + col); };
@@ -109,6 +110,7 @@ void step(Scene& s) {
     double* __restrict fy = s.fy.data();
     double* __restrict w = s.w.data();
     double* __restrict t = s.t.data();
+    const double* __restrict r = s.r.data();
     const std::uint32_t* __restrict bi = s.bi.data();
     const std::uint32_t* __restrict bj = s.bj.data();
     const double* __restrict kn = s.kn.data();
@@ -126,10 +128,10 @@ void step(Scene& s) {
         const double inv = 1.0 / std::sqrt(dx * dx + dy * dy);
         const double d = (dx * dx + dy * dy) * inv;
         const double nx = dx * inv, ny = dy * inv;
-        const double gap = d - 2.0 * radius;
-        const double l = radius + 0.5 * gap;  // lever arm, equal radii
+        const double gap = d - r[i] - r[j];
+        const double li = r[i] + 0.5 * gap, lj = r[j] + 0.5 * gap;  // lever arms to the contact point
         // relative velocity of j's contact point to i's, along the tangent (-ny, nx)
-        const double vt = -(vx[j] - vx[i]) * ny + (vy[j] - vy[i]) * nx - (w[i] + w[j]) * l;
+        const double vt = -(vx[j] - vx[i]) * ny + (vy[j] - vy[i]) * nx - w[i] * li - w[j] * lj;
         const double fn = kn[b] * (rest[b] - d);
         const double f_s = fs[b] - ks[b] * vt * dt;
         const double m = mom[b] - kni[b] * (w[j] - w[i]) * dt;
@@ -140,8 +142,8 @@ void step(Scene& s) {
         fy[i] -= fyj;
         fx[j] += fxj;
         fy[j] += fyj;
-        t[i] += -l * f_s - m;
-        t[j] += -l * f_s + m;
+        t[i] += -li * f_s - m;
+        t[j] += -lj * f_s + m;
     }
     const double* __restrict inv_m = s.inv_m.data();
     const double* __restrict inv_i = s.inv_i.data();

@@ -307,8 +307,11 @@ int main(int argc, char** argv) {
                "final E/W", "failure");
     auto row = [&](const Probe& g) {
         const double fin = g.final_work > 0.0 ? g.final_energy / g.final_work : 0.0;
-        fmt::print("  {:8.5f} {:12.5g} {:>7} {:8} {:14.5g} {:14.5g}  {}\n", g.f, g.f * dc, g.stable ? "yes" : "no",
-                   g.steps_done, g.energy_over_work, fin, g.failure);
+        // E/W is checked from step 100 on (the platen's first steps do work on a still lattice).
+        const std::string ew = g.steps_done > 100 ? fmt::format("{:14.5g}", g.energy_over_work) : fmt::format("{:>14}", "-");
+        const std::string fw = g.final_work > 0.0 ? fmt::format("{:14.5g}", fin) : fmt::format("{:>14}", "-");
+        fmt::print("  {:8.5f} {:12.5g} {:>7} {:8} {} {}  {}\n", g.f, g.f * dc, g.stable ? "yes" : "no", g.steps_done,
+                   ew, fw, g.failure);
         if (csv)
             std::fprintf(csv, "%.6f,%.6g,%d,%lld,%s,%.6g,%.6g\n", g.f, g.f * dc, g.stable ? 1 : 0,
                          static_cast<long long>(g.steps_done), g.failure.c_str(), g.energy_over_work, fin);
@@ -320,9 +323,9 @@ int main(int argc, char** argv) {
     }
     if (csv) std::fclose(csv);
 
-    fmt::print("\n  largest stable f over {} steps: {:.4f} (first unstable {:.4f})\n", o.steps, lo, hi);
+    fmt::print("\n  largest stable f over {} steps: {:.5f} (first unstable {:.5f})\n", o.steps, lo, hi);
     fmt::print("  predicted from w_max of M^-1 K (power iteration): w_max = {:.6g} rad/s, f_max = 2 / (w_max dt_c) "
-               "= {:.4f}\n",
+               "= {:.5f}\n",
                std::sqrt(w2), f_pred);
     fmt::print("  safety margin of the computed critical step: dt_c is {:.2f}x below the real limit\n\n", lo);
 

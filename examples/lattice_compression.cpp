@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
         opt.target_strain = strain;
         opt.interior_margin = margin;
         // Stress over the lattice's own width (nx discs of 2r per row), not the ragged
-        // edge-to-edge extent (2 nx + 1) r: see the note printed below.
+        // edge-to-edge extent (2 nx + 1) r: see "finite size" below.
         opt.cross_section = lat.width() * Ball<2>::thickness;
         opt.csv = dir / "stress_strain.csv";
         opt.label = "lattice_compression";
@@ -94,14 +94,18 @@ int main(int argc, char** argv) {
         fmt::print("{:>10} {:>14.6g} {:>14.6g} {:>+9.3f}%\n", "nu", r.poisson_ratio, ref.poisson_ratio, 100 * nu_err);
         fmt::print("max KE/SE in the window {:.3g} (threshold {:.3g}): {}\n", r.max_energy_ratio,
                    r.quasi_static_threshold, r.quasi_static ? "quasi-static" : "LOADED TOO FAST");
-        // Finite size. A row cut of nx discs is crossed by 2 nx - 1 bonds where the infinite
-        // lattice of the closed form has 2 per 2r: the free zigzag edges make the load-carrying
-        // width (2 nx - 1) r, so E over 2 r nx reads 1/(2 nx) low. The same edges push the
-        // corners at the platens sideways, which lowers nu over about a width from each platen:
-        // a few % on a square lattice, ~0.1 % at 40 x 80 (and it shrinks with 1/n).
+        // Finite size (quasi-static runs, margin 0.2):  nx x ny   20x20  40x40  80x80  20x40  40x80
+        //                                     E error %   -2.7   -1.4   -0.8   -2.9   -1.5
+        //                                    nu error %   -3.4   -1.5   -0.6   -0.5   -0.1
+        // E: a row cut of nx discs is crossed by 2 nx - 1 bonds where the infinite lattice of the
+        // closed form has 2 per 2r, so the load-carrying width is (2 nx - 1) r and E over 2 r nx
+        // reads 1/(2 nx) low; that is all but 0.15-0.4 % of the E error. nu: under the affine field
+        // the zigzag free edges are not traction-free (edge discs have 3 bonds on even rows, 5 on
+        // odd), so they relax non-affinely; where they meet the platens the corners rotate and
+        // the lateral strain is disturbed about a width into the specimen: hence 2:1 by default.
         const double e_eff = r.youngs_modulus * (2.0 * nx) / (2.0 * nx - 1.0);
-        fmt::print("finite size: E over the load-carrying width (2 nx - 1) r = {:.6g} Pa ({:+.3f}%); the width\n"
-                   "  alone explains {:.3f}% of the E error. nu: platen corners, shrinks as ny/nx grows.\n",
+        fmt::print("finite size: over the load-carrying width (2 nx - 1) r, E = {:.6g} Pa ({:+.3f}%);\n"
+                   "  the width accounts for {:.3f}% of the E error (see the source for nu)\n",
                    e_eff, 100 * (e_eff / ref.youngs_modulus - 1.0), -100.0 / (2.0 * nx));
 
         io::JsonSummary s;

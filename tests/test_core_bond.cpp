@@ -116,6 +116,22 @@ TEST_CASE("bond: pure shear, Fs = ks A Δus (Eq 6)") {
     CHECK(rel_diff(law::ParallelBond::shear_stress(m.pair_set<law::ParallelBond>().params[0], st), 1.0e5) < 1e-12);
 }
 
+TEST_CASE("bond: compute_forces measures without advancing the shear or moment history") {
+    // Same spinning pair as above: after 40 steps, three extra compute_forces() calls must
+    // leave the incremental shear force and moment exactly where the steps left them.
+    B m{law::ParallelBond(material())};
+    add_pair(m, 1.0e-3, 1.5e-3);
+    auto& p = m.particles();
+    p.spin[0] = p.spin[1] = 100.0;
+    m.run(40);
+    const auto before = m.pair_set<law::ParallelBond>().state[0];
+    for (int k = 0; k < 3; ++k) m.compute_forces();
+    const auto after = m.pair_set<law::ParallelBond>().state[0];
+    CHECK(after.shear_force == before.shear_force);
+    CHECK(after.moment == before.moment);
+    CHECK(p.force[1].y() == before.shear_force);
+}
+
 TEST_CASE("bond: pure relative rotation, M = kn I Δθ (Eq 7)") {
     // Equal discs spinning at +w (j) and -w (i): the contact points move together (no
     // shear), the relative rotation is Δθ = 2 w dt per step.

@@ -88,16 +88,28 @@ TEST_CASE("errors: walls") {
     CHECK_THROWS_AS(make_wall<2>("w", {0.0, 0.0}, {nan, 1.0}, 1.0e6), InvalidArgument);
 }
 
-TEST_CASE("errors: a particle added behind an existing wall is caught before it moves") {
-    // add_particle does not look at walls; the first step does (the wall sees the centre
-    // behind it). Any crackle error is accepted here: see the report on this behaviour.
+TEST_CASE("errors: a particle added behind an existing wall is refused when it is added") {
     test::BondModel<> m{law::ParallelBond(material())};
     m.add_wall(make_wall<2>("floor", {0.0, 0.0}, {0.0, 1.0}, 1.0));
-    m.add_particle({{0.0, -0.5 * r0}, r0, rho, 0});
-    m.set_time_step(1.0e-4);
-    const Vec<2> x = m.particles().position[0];
-    CHECK_THROWS(m.step());
-    CHECK(m.particles().position[0] == x);
+    CHECK_THROWS_WITH_AS(m.add_particle({{0.0, -0.5 * r0}, r0, rho, 0}), Contains("behind wall 'floor'"),
+                         InvalidArgument);
+    CHECK(m.size() == 0);
+}
+
+TEST_CASE("errors: the same pair bonded twice is refused") {
+    test::BondModel<> m{law::ParallelBond(material())};
+    m.add_particle({{0.0, 0.0}, r0, rho, 0});
+    m.add_particle({{2.0 * r0, 0.0}, r0, rho, 0});
+    m.bond<law::ParallelBond>(0, 1);
+    m.bond<law::ParallelBond>(1, 0);
+    CHECK_THROWS_WITH_AS(m.use_critical_fraction(0.5), Contains("bonded twice"), InvalidArgument);
+}
+
+TEST_CASE("errors: a contact phase without a material is refused") {
+    law::LinearContact c;
+    c.set_material(0, law::ContactMaterial{1.0e6, 1.0e6, 0.5});
+    CHECK_THROWS_WITH_AS(c.make_params(PairContext{r0, r0, 2.0 * r0, 0, 3}), Contains("phase 3"), InvalidArgument);
+    CHECK(c.make_params(PairContext{r0, r0, 2.0 * r0, 0, 0}).kn == doctest::Approx(0.5e6));
 }
 
 TEST_CASE("errors: a particle crossing a wall during a run") {

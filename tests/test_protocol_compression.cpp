@@ -249,6 +249,31 @@ TEST_CASE("protocol: options and time step are checked") {
     CHECK_THROWS_WITH_AS(test.run(), doctest::Contains("no time step"), InvalidArgument);
 }
 
+TEST_CASE("protocol: a time step set before the platens exist is re-derived with their springs") {
+    // Stiff platens (50 kn per contact) shorten the critical step of the discs they touch.
+    auto o = quiet_options();
+    o.wall_stiffness = 50 * kn;
+    o.target_strain = 1e-5;
+    o.wall_velocity = 0.05;
+    SUBCASE("a fraction of the critical step follows it") {
+        Specimen s;
+        build(s, 6, 6);
+        const double bare = s.model.use_critical_fraction(0.5).critical;
+        protocol::UniaxialCompression test(s.model, o);
+        const auto r = test.run();
+        CHECK(r.critical_dt < 0.5 * bare);
+        CHECK(rel_diff(r.dt, 0.5 * r.critical_dt) < 1e-12);
+    }
+    SUBCASE("a fixed dt above it is refused") {
+        Specimen s;
+        build(s, 6, 6);
+        const double bare = s.model.critical_time_step().dt;
+        s.model.set_time_step(0.5 * bare);
+        protocol::UniaxialCompression test(s.model, o);
+        CHECK_THROWS_WITH_AS(test.run(), doctest::Contains("exceeds"), InvalidArgument);
+    }
+}
+
 TEST_CASE("protocol: works on a composition with a contact law beside the bonds") {
     test::BondedContactModel<damping::Local> m{law::LinearContact({kn, ks, 0.5}), law::ParallelBond([] {
                                                    law::BondMaterial b;

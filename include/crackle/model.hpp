@@ -24,6 +24,7 @@
 #include "crackle/storage/concepts.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -72,6 +73,11 @@ public:
 
     // ---- building a scene ------------------------------------------------------------
     std::uint32_t add_particle(const ParticleSpec<D>& s) {
+        for (const auto& w : walls_)
+            if (w.signed_distance(s.position) < 0.0)
+                throw InvalidArgument(fmt::format("add_particle: position ({}) lies behind wall '{}' (signed distance {} m)",
+                                                  fmt::join(s.position.data(), s.position.data() + D, ", "), w.name,
+                                                  w.signed_distance(s.position)));
         dirty_ = true;
         const auto id = particles_.add(s);
         if (!nominal_mass_.empty()) nominal_mass_.push_back(particles_.mass[id]);  // density scaling on: keep sizes equal
@@ -119,6 +125,12 @@ public:
         dirty_ = true;
         return walls_.size() - 1;
     }
+    // Take a wall out of the scene (e.g. the packing box before a test adds its platens).
+    void remove_wall(std::size_t k) {
+        if (k >= walls_.size()) throw_invalid("wall index", static_cast<double>(k), "no such wall");
+        walls_.erase(walls_.begin() + static_cast<std::ptrdiff_t>(k));
+        dirty_ = true;
+    }
     Wall<D>& wall(std::size_t k) { return walls_.at(k); }
     const std::vector<Wall<D>>& walls() const { return walls_; }
 
@@ -161,14 +173,12 @@ public:
     // ---- running -------------------------------------------------------------------------
     void step() {
         if (!(dt_ > 0.0)) throw InvalidArgument("Model::step: no time step set (call set_time_step or use_critical_fraction)");
-        if (dirty_) {  // particles, bonds or walls added since the time step was set: check it again
-            rebuild();
-            apply_time_step();
-        } else if (tracking() && needs_rebuild()) {
+        prepare();  // particles, bonds or walls added since the time step was set: check it again
+        if (tracking() && needs_rebuild()) {
             rebuild();
             apply_time_step();
         }
-        compute_forces();
+        compute_forces_over(dt_);
         integrate();
         for (auto& w : walls_) w.point += w.velocity * dt_;
         time_ += dt_;
@@ -177,12 +187,11 @@ public:
     void run(std::int64_t steps) {
         for (std::int64_t s = 0; s < steps; ++s) step();
     }
-    // Forces of the current configuration without moving anything (dt = 0 increments).
+    // Forces of the current configuration, for measuring: incremental laws advance by a
+    // zero increment, so calling this never changes the pairs' history.
     void compute_forces() {
-        zero_forces();
-        if (threads_ > 1) compute_threaded(std::index_sequence_for<L...>{});
-        else (compute_serial<L>(), ...);
-        apply_walls();
+        prepare();
+        compute_forces_over(0.0);
     }
 
     double time() const { return time_; }
@@ -261,6 +270,7 @@ public:
         for_each_pair_set([&](auto& set) {
             if (set.removed_count() * 8 > set.size()) set.compact();
         });
+        if (dirty_) reject_duplicate_bonds();
         dirty_ = false;
     }
 
@@ -297,8 +307,35 @@ private:
 
     bool tracking() const { return has_contacts || !walls_.empty(); }
 
+    // Two bonds of one law on the same pair would silently double its stiffness.
+    void reject_duplicate_bonds() const {
+        for_each_pair_set([&](const auto& set) {
+            using Law = std::remove_cvref_t<decltype(set.law)>;
+            if constexpr (Law::source == PairSource::bonds) {
+                std::vector<std::uint64_t> keys;
+                keys.reserve(set.size());
+                for (std::size_t k = 0; k < set.size(); ++k)
+                    if (!set.removed[k]) keys.push_back((std::uint64_t{set.first[k]} << 32) | set.second[k]);
+                std::sort(keys.begin(), keys.end());
+                const auto dup = std::adjacent_find(keys.begin(), keys.end());
+                if (dup != keys.end())
+                    throw InvalidArgument(fmt::format("bond<{}>: particles {} and {} are bonded twice", Law::name,
+                                                      *dup >> 32, *dup & 0xffffffffu));
+            }
+        });
+    }
+
     void prepare() {
-        if (dirty_) rebuild();
+        if (!dirty_) return;
+        rebuild();
+        if (dt_ > 0.0 || fraction_of_critical_ > 0.0) apply_time_step();
+    }
+
+    void compute_forces_over(double dt) {
+        zero_forces();
+        if (threads_ > 1) compute_threaded(dt, std::index_sequence_for<L...>{});
+        else (compute_serial<L>(dt), ...);
+        apply_walls();
     }
 
     bool needs_rebuild() const {
@@ -315,11 +352,11 @@ private:
     void rebuild_contacts();
     void zero_forces();
     template <class Law>
-    void compute_serial();
+    void compute_serial(double dt);
     template <std::size_t... I>
-    void compute_threaded(std::index_sequence<I...>);
+    void compute_threaded(double dt, std::index_sequence<I...>);
     template <class Law>
-    void compute_slots(PairSet<Law, D>& set, std::uint8_t law_index);
+    void compute_slots(PairSet<Law, D>& set, double dt);
     void gather_threaded();
     template <class Law>
     void record_event(const PairSet<Law, D>& set, std::size_t k, PairOutcome o);

@@ -7,6 +7,12 @@ namespace crackle {
 
 #define CRACKLE_MODEL_TEMPLATE template <int D, class StorageP, class NeighbourP, class... L, class IntegratorP>
 #define CRACKLE_MODEL Model<Dim<D>, StorageP, NeighbourP, Laws<L...>, IntegratorP>
+// Threads are optional: without OpenMP the loops run serially and compile without warnings.
+#ifdef _OPENMP
+#define CRACKLE_OMP(directive) _Pragma(#directive)
+#else
+#define CRACKLE_OMP(directive)
+#endif
 
 CRACKLE_MODEL_TEMPLATE
 void CRACKLE_MODEL::zero_forces() {
@@ -46,10 +52,9 @@ template <class Law>
 
 CRACKLE_MODEL_TEMPLATE
 template <class Law>
-void CRACKLE_MODEL::compute_serial() {
+void CRACKLE_MODEL::compute_serial(double dt) {
     auto& set = pair_set<Law>();
     const auto kin = kinematics();
-    const double dt = dt_;
     const Law& law = set.law;
     Vec<D>* __restrict f = particles_.force.data();
     Spin<D>* __restrict torque = nullptr;
@@ -82,14 +87,13 @@ void CRACKLE_MODEL::compute_serial() {
 
 CRACKLE_MODEL_TEMPLATE
 template <class Law>
-void CRACKLE_MODEL::compute_slots(PairSet<Law, D>& set, std::uint8_t) {
+void CRACKLE_MODEL::compute_slots(PairSet<Law, D>& set, double dt) {
     set.ensure_result_slots();
     if (!set.csr_valid) set.build_csr(size());
     const auto n = static_cast<std::int64_t>(set.size());
     const auto kin = kinematics();
-    const double dt = dt_;
     bool any_outcome = false;
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(|| : any_outcome)
+    CRACKLE_OMP(omp parallel for num_threads(threads_) schedule(static) reduction(|| : any_outcome))
     for (std::int64_t kk = 0; kk < n; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
         if (set.removed[k]) {
@@ -115,15 +119,15 @@ void CRACKLE_MODEL::compute_slots(PairSet<Law, D>& set, std::uint8_t) {
 
 CRACKLE_MODEL_TEMPLATE
 template <std::size_t... I>
-void CRACKLE_MODEL::compute_threaded(std::index_sequence<I...>) {
-    (compute_slots(std::get<I>(pairs_), static_cast<std::uint8_t>(I)), ...);
+void CRACKLE_MODEL::compute_threaded(double dt, std::index_sequence<I...>) {
+    (compute_slots(std::get<I>(pairs_), dt), ...);
     gather_threaded();
 }
 
 CRACKLE_MODEL_TEMPLATE
 void CRACKLE_MODEL::gather_threaded() {
     const auto n = static_cast<std::int64_t>(size());
-#pragma omp parallel for num_threads(threads_) schedule(static)
+    CRACKLE_OMP(omp parallel for num_threads(threads_) schedule(static))
     for (std::int64_t pp = 0; pp < n; ++pp) {
         const auto p = static_cast<std::size_t>(pp);
         Vec<D> f = Vec<D>::Zero();
@@ -171,7 +175,7 @@ void CRACKLE_MODEL::integrate() {
         const auto n = static_cast<std::int64_t>(size());
         const std::int64_t chunk = (n + threads_ - 1) / threads_;
         std::int64_t first_bad = std::numeric_limits<std::int64_t>::max();
-#pragma omp parallel for num_threads(threads_) schedule(static, 1) reduction(min : first_bad)
+        CRACKLE_OMP(omp parallel for num_threads(threads_) schedule(static, 1) reduction(min : first_bad))
         for (std::int64_t c = 0; c < threads_; ++c) {
             const auto b = static_cast<std::size_t>(std::min(n, c * chunk));
             const auto e = static_cast<std::size_t>(std::min(n, (c + 1) * chunk));
@@ -198,5 +202,6 @@ void CRACKLE_MODEL::integrate() {
 
 #undef CRACKLE_MODEL_TEMPLATE
 #undef CRACKLE_MODEL
+#undef CRACKLE_OMP
 
 }  // namespace crackle

@@ -39,19 +39,29 @@ struct LinearContact {
         bool sliding = false;
     };
 
-    // Material of each phase id; a phase without an entry gets `fallback`.
+    // Material of each phase id. Constructed from one material, every phase uses it;
+    // otherwise a phase without set_material is an error, never a silent fallback.
     std::vector<ContactMaterial> materials;
+    std::vector<std::uint8_t> material_set;  // 1 where materials[phase] was given
+    bool one_for_all = false;
 
     LinearContact() = default;
-    explicit LinearContact(ContactMaterial all) : materials{validated(all)} {}
+    explicit LinearContact(ContactMaterial all) : materials{validated(all)}, material_set{1}, one_for_all(true) {}
 
     void set_material(std::uint16_t phase, ContactMaterial m) {
-        if (materials.size() <= phase) materials.resize(phase + 1, materials.empty() ? m : materials.front());
+        if (materials.size() <= phase) {
+            materials.resize(phase + 1, ContactMaterial{});
+            material_set.resize(phase + 1, 0);
+        }
         materials[phase] = validated(m);
+        material_set[phase] = 1;
+        one_for_all = false;
     }
     const ContactMaterial& material(std::uint16_t phase) const {
-        if (materials.empty()) throw InvalidArgument("LinearContact: no contact material set (call set_material)");
-        return materials[phase < materials.size() ? phase : 0];
+        if (one_for_all) return materials.front();
+        if (phase >= materials.size() || !material_set[phase])
+            throw InvalidArgument(fmt::format("LinearContact: no contact material for phase {} (call set_material)", phase));
+        return materials[phase];
     }
 
     Params make_params(const PairContext& c) const {

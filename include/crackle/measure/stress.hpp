@@ -30,7 +30,7 @@ Eigen::Matrix<double, M::dim, M::dim> average_stress(const M& model, double volu
             const double ov = p.radius[i] - d;
             if (ov <= 0.0) continue;
             const Vec<D> f = (w.stiffness * ov) * w.normal;
-            const Vec<D> arm = -(d + 0.5 * ov) * w.normal;  // to the middle of the overlap... of the particle side
+            const Vec<D> arm = -(d + 0.5 * ov) * w.normal;  // centre -> middle of the overlap
             s += f * arm.transpose();
         }
     const Mat sym = 0.5 * (s + s.transpose());

@@ -13,9 +13,10 @@
 // Measured in each record:
 //  - shear strain gamma = 2 eps_xy of the least-squares affine fit of the interior particles'
 //    displacements (measure/strain.hpp; interior = centres a margin fraction from every side);
-//  - shear stress: the average (Love-Weber) stress of the interior region, sum over the pairs
-//    whose contact point lies in the interior box of -f_j (x) (x_j - x_i), over the box area
-//    (tension positive; sigma_xy > 0 for gamma > 0). Interior, not boundary reactions: the
+//  - shear stress: the average (Love-Weber) stress of the interior box (the centres' box shrunk
+//    by the same margin), sum over pairs of -f_j (x) (x_j - x_i) weighted by the fraction of
+//    the branch vector inside the box, over the box area (tension positive; sigma_xy > 0 for
+//    gamma > 0). Interior, not boundary reactions: the
 //    fixed layer and the corners carry non-affine forces that the reactions would include;
 //  - kinetic energy (all particles), strain energy (all pairs) and their ratio, the
 //    quasi-static indicator as in the compression protocol.
@@ -45,6 +46,7 @@
 #include <span>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace crackle::protocol {
@@ -160,7 +162,9 @@ public:
     double shear_rate() const { return rate_; }
     double region_area() const { return area_; }
 
-    // Average stress of the pairs whose contact point lies in the interior box.
+    // Average stress of the interior box: each pair's -f_j (x) l weighted by the fraction of
+    // its branch vector l = x_j - x_i inside the box (exact for a homogeneous field, where a
+    // 0/1 count of the pairs by contact point is off by the rows the box edges happen to cut).
     measure::Tensor<2> interior_stress() const {
         measure::Tensor<2> s = measure::Tensor<2>::Zero();
         const auto& p = model_.particles();
@@ -169,16 +173,30 @@ public:
             for (std::size_t k = 0; k < set.size(); ++k) {
                 if (set.removed[k]) continue;
                 const auto i = set.first[k], j = set.second[k];
-                const Vec<2> l = p.position[j] - p.position[i];
-                const double d = l.norm();
-                const double gap = d - p.radius[i] - p.radius[j];
-                const Vec<2> c = p.position[i] + (p.radius[i] + 0.5 * gap) / d * l;
-                if (!region_.contains(c)) continue;
+                const double w = inside_fraction(p.position[i], p.position[j]);
+                if (w <= 0.0) continue;
                 const Vec<2> f = model_.template pair_force<Law>(k).force_on_j;
-                s -= f * l.transpose();
+                s -= w * (f * (p.position[j] - p.position[i]).transpose());
             }
         });
         return 0.5 * (s + s.transpose()) / area_;
+    }
+
+    // Fraction of the segment a-b inside the interior box (Liang-Barsky clipping).
+    double inside_fraction(const Vec<2>& a, const Vec<2>& b) const {
+        double t0 = 0.0, t1 = 1.0;
+        const Vec<2> d = b - a;
+        for (int k = 0; k < 2; ++k) {
+            if (d[k] == 0.0) {
+                if (a[k] < region_.lo[k] || a[k] > region_.hi[k]) return 0.0;
+                continue;
+            }
+            double ta = (region_.lo[k] - a[k]) / d[k], tb = (region_.hi[k] - a[k]) / d[k];
+            if (ta > tb) std::swap(ta, tb);
+            t0 = std::max(t0, ta);
+            t1 = std::min(t1, tb);
+        }
+        return std::max(0.0, t1 - t0);
     }
 
     ShearRecord measure() const {

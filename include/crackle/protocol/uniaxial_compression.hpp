@@ -22,7 +22,8 @@
 // printed.
 //
 // The protocol never chooses the time step: set it on the model (set_time_step or
-// use_critical_fraction) after constructing the protocol, so it sees the wall springs.
+// use_critical_fraction), preferably after constructing the protocol so it sees the wall
+// springs (the model re-checks it at the first step in any case).
 #include "crackle/boundary/wall.hpp"
 #include "crackle/core/error.hpp"
 #include "crackle/core/vector.hpp"
@@ -254,8 +255,8 @@ public:
 
     // Wall approach over the initial gap.
     double platen_strain() const {
-        const auto& lw = model_.wall(lower_);
-        const auto& uw = model_.wall(upper_);
+        const auto& lw = model_.walls()[lower_];
+        const auto& uw = model_.walls()[upper_];
         return 1.0 - (uw.point[opt_.axis] - lw.point[opt_.axis]) / gap0_;
     }
 
@@ -392,18 +393,13 @@ private:
         require_positive("compression quasi_static_threshold", opt_.quasi_static_threshold);
     }
 
-    void check_time_step() {
+    // Only that there is one. Whether it suits the platens the model checks itself: the walls
+    // made it dirty, so its first step rebuilds and re-applies the time step (a fraction of the
+    // critical step is recomputed with the wall springs; a fixed dt above it is refused).
+    void check_time_step() const {
         if (!(model_.dt() > 0.0))
             throw InvalidArgument("UniaxialCompression::run: no time step set; call set_time_step or "
                                   "use_critical_fraction after constructing the protocol (its walls add stiffness)");
-        if (!model_.time_step_report().density_scaled) {
-            const auto c = model_.critical_time_step();
-            if (model_.dt() > c.dt)
-                throw InvalidArgument(fmt::format(
-                    "UniaxialCompression::run: dt = {:.4g} s exceeds the critical step {:.4g} s with the platens "
-                    "(particle {}); set the time step after constructing the protocol",
-                    model_.dt(), c.dt, c.limiting_particle));
-        }
     }
 
     std::size_t removals() const {

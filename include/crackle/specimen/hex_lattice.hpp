@@ -24,7 +24,10 @@ struct HexLattice {
     std::vector<std::pair<std::uint32_t, std::uint32_t>> neighbours;  // touching pairs, i < j
     int nx = 0, ny = 0;
     double radius = 0.0;
-    double width() const { return 2.0 * radius * nx; }  // extent of the disc centres' rows (+ half offset)
+    // Row length 2 r nx. Note the load-carrying width of a row cut is (2 nx - 1) r (the
+    // bonds crossing it) and the edge-to-edge extent (2 nx + 1) r: a finite lattice measured
+    // over width() reads E low by about 1/(2 nx).
+    double width() const { return 2.0 * radius * nx; }
     double row_spacing() const { return std::sqrt(3.0) * radius; }
     std::uint32_t index(int col, int row) const { return static_cast<std::uint32_t>(row * nx + col); }
 };

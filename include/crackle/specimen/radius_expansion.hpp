@@ -6,13 +6,21 @@
 //     0.1-0.166 um), without overlap (random sequential addition), inside four frictionless walls.
 //  3. Radii grow in `stages`; each multiplier is Eq 21, m = sqrt((1 - n) / (1 - n0)), with n0
 //     the current porosity, so the last stage lands on the target exactly (porosity here is
-//     PFC's: 1 - sum(pi r^2) / box area, overlaps counted twice). Between stages the assembly
-//     relaxes (local damping); after the last it cycles until the unbalanced-force ratio
-//     (measure::unbalanced_force_ratio, PFC's) is below `equilibrium_ratio`.
-// Contacts are frictionless during packing (friction 0 densifies and is common practice), with
-// the stiffness the bonded specimen will use, so the locked-in contact forces stay balanced
-// after bonding. All random draws are our own on std::mt19937_64: a seed gives the same
-// packing with any standard library.
+//     PFC's: 1 - sum(pi r^2) / box area, overlaps counted twice). Intermediate stages aim at
+//     area fractions crowding towards the target (phi0 + (phi - phi0)(1 - (1 - k/S)^2)), so the
+//     last jump is small, and relax briefly.
+//  4. Equilibrium: cycles until the unbalanced-force ratio (measure::unbalanced_force_ratio,
+//     PFC's) is below `equilibrium_ratio` (1e-3); IterationLimitError past `max_steps`.
+// Contacts are frictionless while the radii grow (it densifies: common practice). A frictionless
+// packing near jamming creeps through soft modes for tens of thousands of cycles, though, so
+// once the ratio is below `settle_ratio` friction is switched on (`settle_friction`) and the
+// packing settles in a few hundred more; later settling lowers the locked-in pressure at
+// the cost of time (63 um: 0.02 gives about 9 MPa on the walls, fully frictionless about 4).
+// The time step is quasi-static: density scaling lets dt be `mass_scaling` x the critical step
+// of the true masses (recomputed on every rebuild), which the final packing does not depend on.
+// The contact stiffness is the one the bonded specimen uses, so after bonding the locked-in
+// contact forces stay balanced. All random draws are our own on std::mt19937_64: a seed gives
+// the same packing with any standard library.
 #include "crackle/boundary/wall.hpp"
 #include "crackle/core/error.hpp"
 #include "crackle/integrate/damping.hpp"
@@ -52,9 +60,13 @@ struct PackingSpec {
     double contact_modulus = 4e9;   // Pa, E*: particle kn = 2 E* t, pair kn = E* t (Table 2, matrix)
     double wall_stiffness = 0.0;    // N/m; 0: the particle kn (2 E* t)
     double damping = 0.7;           // local damping alpha
-    double time_step_fraction = 0.8;  // of the critical step, recomputed on every rebuild
+    double time_step_fraction = 0.8;  // safety: dt <= this x each particle's (scaled) critical step
+    double mass_scaling = 2.0;        // dt = fraction x this x critical step of the true masses
     double stage_ratio = 1e-2;        // relaxation target between stages
-    long stage_steps = 3000;          // at most this many steps per intermediate stage
+    long stage_steps = 500;           // at most this many steps per intermediate stage
+    double settle_ratio = 2e-2;       // frictionless until the ratio is below this, then friction
+    double settle_friction = 0.5;     // 0: frictionless to the end
+    double settle_stiffness_ratio = 5.0;  // kn / ks once friction is on (Table 2, matrix)
     double equilibrium_ratio = 1e-3;  // final criterion: unbalanced-force ratio below this
     long max_steps = 100000;          // total cycles; more throws IterationLimitError
     long check_interval = 100;        // steps between equilibrium checks
@@ -177,34 +189,10 @@ template <class M>
 long cycle_until(M& model, double ratio, long max_steps, long every, double* final_ratio = nullptr) {
     long used = 0;
     double r = measure::unbalanced_force_ratio(model);
-    while (!(r < ratio) && used < max_steps) { if (getenv("CRK_TRACE") && used % 1000 == 0) fprintf(stderr, "  %ld %.3g dt=%.3g\n", used, r, model.dt());
+    while (!(r < ratio) && used < max_steps) {
         const long n = std::min(every, max_steps - used);
-        if (getenv("CRK_KD")) {
-            static double prev = 0.0;
-            for (long q = 0; q < n; ++q) {
-                model.step();
-                auto& pp = model.particles();
-                double ke = 0.0;
-                for (std::size_t i = 0; i < pp.size(); ++i) ke += pp.mass[i] * pp.velocity[i].squaredNorm();
-                if (ke < prev) { for (auto& v : pp.velocity) v.setZero(); ke = 0.0; }
-                prev = ke;
-            }
-        } else if (getenv("CRK_FIRE")) {
-            static double alpha = 0.1; static long npos = 0;
-            for (long q = 0; q < n; ++q) {
-                model.step();
-                auto& pp = model.particles();
-                double P = 0, vv = 0, ff = 0;
-                for (std::size_t i = 0; i < pp.size(); ++i) { P += pp.force[i].dot(pp.velocity[i]); vv += pp.velocity[i].squaredNorm(); ff += pp.force[i].squaredNorm(); }
-                if (P > 0) {
-                    const double c = ff > 0 ? alpha * std::sqrt(vv / ff) : 0.0;
-                    for (std::size_t i = 0; i < pp.size(); ++i) pp.velocity[i] = (1 - alpha) * pp.velocity[i] + c * pp.force[i];
-                    if (++npos > 5) alpha *= 0.99;
-                } else { for (auto& v : pp.velocity) v.setZero(); alpha = 0.1; npos = 0; }
-            }
-        } else model.run(n);
+        model.run(n);
         used += n;
-        if (getenv("CRK_QUENCH")) { auto& pp = model.particles(); for (std::size_t i = 0; i < pp.size(); ++i) if (pp.force[i].squaredNorm() == 0.0) pp.velocity[i].setZero(); }
         r = measure::unbalanced_force_ratio(model);
     }
     if (final_ratio) *final_ratio = r;
@@ -297,6 +285,26 @@ void scale_radii(M& model, double m) {
     }
 }
 
+// Back to the true masses (the model keeps them while density scaling is on): a tiny fixed
+// step needs no scaling, and apply_time_step always restores the true masses first.
+template <class M>
+void unscale_masses(M& model) {
+    model.set_time_step(1e-300, {1.0, false});
+}
+
+// dt = fraction x scaling x the critical step of the true masses, the masses of the particles
+// that would limit it scaled up to fit (legitimate for quasi-static runs only).
+template <class M>
+void quasi_static_step(M& model, double fraction, double scaling) {
+    double crit = model.critical_time_step().dt;
+    if (!std::isfinite(crit)) {  // nothing touches anything yet: any step is stable; take a typical one
+        const auto& p = model.particles();
+        const double m = *std::min_element(p.mass.begin(), p.mass.end());
+        crit = std::sqrt(m / model.template law<law::LinearContact>().material(0).kn);
+    }
+    model.set_time_step(fraction * scaling * crit, {fraction, true});
+}
+
 template <class M>
 double model_porosity(const M& model, double area) {
     double a = 0.0;
@@ -330,39 +338,34 @@ inline Packing pack_radius_expansion(const PackingSpec& spec) {
     model.add_wall(make_wall<2>("top", {0.0, H}, {0.0, -1.0}, kw));
     model.set_threads(spec.threads);
 
-    // Step 3: stages. Intermediate stages aim at equal shares of the total multiplier.
+    // Steps 3-4. Each stage: true masses back, radii x m, then the quasi-static step.
     long used = 0;
     double ratio = 0.0;
-    const double n0 = detail::model_porosity(model, area);
+    const double phi0 = 1.0 - detail::model_porosity(model, area), phi = 1.0 - spec.porosity;
     for (int k = 1; k <= spec.stages; ++k) {
-        const double total = std::sqrt((1.0 - spec.porosity) / (1.0 - n0));
-        const double target =
-            k == spec.stages ? spec.porosity : 1.0 - (1.0 - n0) * std::pow(total, 2.0 * k / spec.stages);
-        double target2 = target;
-        if (getenv("CRK_PHI") && !(k == spec.stages)) { std::vector<double> v; std::string e = getenv("CRK_PHI"); size_t pos = 0; while (pos < e.size()) { size_t c = e.find(',', pos); if (c == std::string::npos) c = e.size(); v.push_back(atof(e.substr(pos, c - pos).c_str())); pos = c + 1; } target2 = 1.0 - v[k-1]; }
-        const double m = std::sqrt((1.0 - target2) / (1.0 - detail::model_porosity(model, area)));  // Eq 21
-        if (getenv("CRK_PHI")) fprintf(stderr, "stage %d phi %.3f used %ld\n", k, 1-target2, used);
-        auto ds = [&] { if (getenv("CRK_DS")) { const double c = model.time_step_report().critical; model.set_time_step(spec.time_step_fraction * c * atof(getenv("CRK_DS")), {spec.time_step_fraction, true}); } };
-        if (k > 1) model.use_critical_fraction(spec.time_step_fraction);
-        detail::scale_radii(model, m);
-        model.rebuild();
-        model.use_critical_fraction(spec.time_step_fraction);
-        ds();
         const bool last = k == spec.stages;
-        if (last && getenv("CRK_PRE")) { used += cycle_until(model, atof(getenv("CRK_PRE")), spec.max_steps, spec.check_interval, &ratio); fprintf(stderr, "pre %ld\n", used);}
-        if (last && getenv("CRK_FRIC")) {
-            const double mu = atof(getenv("CRK_FRIC"));
-            auto& law = model.law<law::LinearContact>();
-            law.materials[0].friction = mu; law.materials[0].ks = law.materials[0].kn / 2.0;
-            auto& set = model.pair_set<law::LinearContact>();
-            for (auto& q : set.params) { q.friction = mu; q.ks = q.kn / 2.0; }
-            model.use_critical_fraction(spec.time_step_fraction);
-            ds();
+        const double share = 1.0 - std::pow(1.0 - static_cast<double>(k) / spec.stages, 2);
+        const double target = last ? spec.porosity : 1.0 - (phi0 + (phi - phi0) * share);
+        detail::unscale_masses(model);
+        detail::scale_radii(model, std::sqrt((1.0 - target) / (1.0 - detail::model_porosity(model, area))));  // Eq 21
+        model.rebuild();
+        detail::quasi_static_step(model, spec.time_step_fraction, spec.mass_scaling);
+        const long left = spec.max_steps - used;
+        if (!last) {
+            used += cycle_until(model, spec.stage_ratio, std::min(spec.stage_steps, left), spec.check_interval, &ratio);
+            continue;
         }
-        const long budget = last ? spec.max_steps - used : std::min(spec.stage_steps, spec.max_steps - used);
-        used += cycle_until(model, last ? spec.equilibrium_ratio : spec.stage_ratio, budget, spec.check_interval,
-                            &ratio);
-        if (last && !(ratio < spec.equilibrium_ratio))
+        if (spec.settle_friction > 0.0) {
+            used += cycle_until(model, spec.settle_ratio, left, spec.check_interval, &ratio);
+            law::ContactMaterial c{2.0 * spec.contact_modulus, 2.0 * spec.contact_modulus / spec.settle_stiffness_ratio,
+                                   spec.settle_friction};
+            model.template law<law::LinearContact>().set_material(0, c);
+            for (auto& q : model.template pair_set<law::LinearContact>().params) q = {c.kn / 2, c.ks / 2, c.friction};
+            detail::unscale_masses(model);
+            detail::quasi_static_step(model, spec.time_step_fraction, spec.mass_scaling);
+        }
+        used += cycle_until(model, spec.equilibrium_ratio, spec.max_steps - used, spec.check_interval, &ratio);
+        if (!(ratio < spec.equilibrium_ratio))
             throw IterationLimitError(fmt::format(
                 "radius expansion: not in equilibrium after max_steps = {} cycles (unbalanced-force ratio {:.3g}, "
                 "criterion {:.3g}); raise max_steps or relax equilibrium_ratio",

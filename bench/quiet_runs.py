@@ -1,0 +1,131 @@
+#!/usr/bin/env python3
+"""Time the standard scene on a shared, noisy machine.
+
+Cycles through configurations (bare kernel, throughput reduced/full at 1 and 2 threads),
+starting each run only when the machine looks idle, and records for every run how much
+CPU everything else used while it ran ("other load", in cores: system-wide busy time from
+/proc/stat minus the run's own CPU time, over its wall time). Summaries can then keep only
+the runs that had the machine to themselves.
+
+  bench/quiet_runs.py --build build-bench --minutes 30 --out runs.jsonl
+  bench/quiet_runs.py --summary runs.jsonl [--max-other 0.25]
+
+Each record: {"config", "other_load", "idle_wait_s", "wall_s", "run": <the program's --json>}.
+"""
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+CONFIGS = ["bare", "reduced:1", "reduced:2", "full:1", "full:2"]
+
+
+def cpu_times():
+    """(busy, total) jiffies over all CPUs from /proc/stat."""
+    with open("/proc/stat") as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    idle = v[3] + v[4]  # idle + iowait
+    total = sum(v[:8])
+    return total - idle, total
+
+
+def busy_cores(seconds):
+    b0, t0 = cpu_times()
+    time.sleep(seconds)
+    b1, t1 = cpu_times()
+    ncpu = os.cpu_count() or 1
+    return ncpu * (b1 - b0) / max(1, t1 - t0)
+
+
+def command(build, cfg, steps):
+    """`bare`, `COMPOSITION:THREADS`, or `PROGRAM:COMPOSITION:THREADS` for another throughput build."""
+    b = os.path.join(build, "bench")
+    if cfg == "bare":
+        return [os.path.join(b, "bare_kernel"), "--steps", str(steps), "--json"]
+    parts = cfg.split(":")
+    prog = parts[0] if len(parts) == 3 else os.path.join(b, "throughput")
+    comp, threads = parts[-2:]
+    return [prog, "--composition", comp, "--threads", threads, "--steps", str(steps), "--json"]
+
+
+def timed(cmd):
+    hz = os.sysconf("SC_CLK_TCK")
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    b0, _ = cpu_times()
+    w0 = time.monotonic()
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+    wall = time.monotonic() - w0
+    b1, _ = cpu_times()
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    own = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)  # core-seconds of the run itself
+    busy = (b1 - b0) / hz  # core-seconds of everything
+    return json.loads(out), wall, max(0.0, busy - own) / wall
+
+
+def collect(args):
+    deadline = time.monotonic() + 60 * args.minutes
+    k = 0
+    with open(args.out, "a") as out:
+        while time.monotonic() < deadline:
+            cfg = args.configs[k % len(args.configs)]
+            w0 = time.monotonic()
+            while busy_cores(1.0) > args.idle and time.monotonic() < deadline:
+                pass
+            if time.monotonic() >= deadline:
+                break
+            run, wall, other = timed(command(args.build, cfg, args.steps))
+            rec = {"config": cfg, "other_load": round(other, 3), "idle_wait_s": round(time.monotonic() - w0 - wall, 1),
+                   "wall_s": round(wall, 3), "loadavg": open("/proc/loadavg").read().split()[0], "run": run}
+            out.write(json.dumps(rec) + "\n")
+            out.flush()
+            print(f"{cfg:10s} {run['particle_steps_per_s'] / 1e6:7.2f} M p-s/s   other load {other:.2f} cores", flush=True)
+            k += 1
+
+
+def summary(args):
+    recs = [json.loads(l) for l in open(args.summary) if l.strip()]
+    print(f"runs kept: other load <= {args.max_other} cores during the run")
+    print(f"{'config':<11}{'median M p-s/s':>15}{'best':>8}{'M bond-s/s':>12}{'kept/all':>10}{'other load (kept)':>20}")
+    med = {}
+    for cfg in dict.fromkeys(r["config"] for r in recs):
+        rs = [r for r in recs if r["config"] == cfg]
+        kept = [r for r in rs if r["other_load"] <= args.max_other]
+        if not kept:
+            continue
+        rates = [r["run"]["particle_steps_per_s"] for r in kept]
+        bonds = [r["run"]["bond_steps_per_s"] for r in kept]
+        loads = [r["other_load"] for r in kept]
+        med[cfg] = statistics.median(rates)
+        print(f"{cfg[-24:]:<11}{med[cfg] / 1e6:15.2f}{max(rates) / 1e6:8.2f}{statistics.median(bonds) / 1e6:12.2f}"
+              f"{len(kept):>5}/{len(rs):<4}{min(loads):9.2f} - {max(loads):.2f}")
+    print("ratios of medians:")
+    for a, b in [("reduced:2", "reduced:1"), ("full:2", "full:1"), ("full:1", "reduced:1"), ("full:2", "reduced:2"),
+                 ("reduced:1", "bare"), ("full:1", "bare")]:
+        if a in med and b in med:
+            print(f"  {a:>9} / {b:<9} = {med[a] / med[b]:.3f}")
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--build", default="build-bench")
+    p.add_argument("--minutes", type=float, default=20.0)
+    p.add_argument("--steps", type=int, default=10000)
+    p.add_argument("--idle", type=float, default=0.15, help="start a run only when others use <= this many cores")
+    p.add_argument("--out", default="quiet_runs.jsonl")
+    p.add_argument("--configs", nargs="+", default=CONFIGS,
+                   help="bare | COMPOSITION:THREADS | PROGRAM:COMPOSITION:THREADS (default: %(default)s)")
+    p.add_argument("--summary", help="summarise a JSONL file instead of collecting")
+    p.add_argument("--max-other", type=float, default=0.25)
+    args = p.parse_args()
+    if args.summary:
+        summary(args)
+    else:
+        collect(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

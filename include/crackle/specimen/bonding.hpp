@@ -1,0 +1,231 @@
+#pragma once
+// Bonding a packing (paper sections 2-3): a parallel bond on every contact and near-contact, in
+// parallel with the linear contact, after the packing is in equilibrium.
+//  - Which pairs: gap < gap_ratio x the smaller radius (contacts have gap < 0). A jammed disc
+//    packing has a few % rattlers with no contact at all; a particle left with fewer than
+//    `min_bonds` bonds is bonded to its nearest neighbours (within one largest radius) so that no
+//    loose particle sits in the solid. Reported as `extra_bonds`.
+//  - Locked-in forces (PFC's choice): the contacts keep the packing's overlaps and so their
+//    forces; a bond starts unloaded at the current distance (ParallelBond's rest_distance).
+//    Our contact force is absolute (kn x overlap), so a contact stiffer than in the packing
+//    (fibre particles: 70 instead of 4 GPa) would push 17x harder the moment it is created,
+//    and an interface as brittle as the paper's (elastic to 0.06 % strain) would fail at once.
+//    So the specimen is first built unbonded in its final composition and materials, between
+//    the packing's walls, and cycled to equilibrium (`presettle`); only then are the bonds made,
+//    unloaded, on the settled positions. The bonded specimen is at rest from its first step.
+//    Without walls (keep_walls = false) the walls are then retracted and the specimen relaxes to
+//    relax_ratio, its bonds taking up the locked-in contact forces (tension of the order of the
+//    packing's wall stress).
+// The model keeps dt = time_step_fraction x critical (recomputed on rebuilds), true masses.
+#include "crackle/specimen/radius_expansion.hpp"
+#include "crackle/law/parallel_bond.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace crackle::specimen {
+
+struct BondingSpec {
+    double gap_ratio = 0.01;    // bond pairs with gap < this x min(r_i, r_j)
+    int min_bonds = 2;          // particles with fewer get bonds to their nearest neighbours
+    bool keep_walls = true;     // the paper loads its specimens between walls
+    double wall_stiffness = 0;  // N/m; 0: the particle kn of the matrix (2 E* t)
+    double damping = 0.7;       // local damping alpha of the specimen
+    double time_step_fraction = 0.8;
+    double relax_ratio = 1e-3;  // relax after bonding until the unbalanced-force ratio is below this
+    long relax_max_steps = 20000;  // more throws IterationLimitError
+    long check_interval = 100;
+};
+
+struct BondingReport {
+    std::size_t bonds = 0;          // all laws together
+    std::size_t extra_bonds = 0;    // added for particles with fewer than min_bonds
+    std::size_t unbonded = 0;       // particles with no bond at all (none within reach)
+    double unbalanced_force_ratio = 0.0;  // of the bonded specimen, at the end
+    long presettle_steps = 0;       // cycles unbonded in the final materials
+    long relax_steps = 0;           // cycles bonded (to check rest, or after the walls went)
+};
+
+// Micro-parameters of one bonded phase. Paper Table 2 gives k_n and k̄n in "GPa": read here as
+// PFC5 deformability parameters, effective moduli E* (Pa): contact kn = E* t for equal radii
+// (each particle's spring 2 E* t, in series, Eqs 3-4); bond k̄n = E*/(r_i + r_j), so k̄n A = E* t
+// for equal radii. The calibration may refit them. Defaults: the matrix column; strengths are
+// placeholders for the calibration, sigma_c = tau_c (paper 3.3) = 80 MPa, the matrix tensile
+// strength of Table 1. Density of MY750 epoxy [check].
+struct BondedMaterial {
+    double contact_modulus = 4e9;        // Pa
+    double contact_stiffness_ratio = 5;  // kn / ks
+    double friction = 0.5;               // not in the paper [choice]
+    double bond_modulus = 4e9;           // Pa
+    double bond_stiffness_ratio = 5;
+    double tensile_strength = 80e6;      // Pa
+    double shear_strength = 80e6;        // Pa
+    double radius_multiplier = 1.0;
+    double density = 1200.0;             // kg/m^3
+
+    law::ContactMaterial contact() const {
+        return {2.0 * contact_modulus, 2.0 * contact_modulus / contact_stiffness_ratio, friction};
+    }
+    law::BondMaterial bond() const {
+        law::BondMaterial b;
+        b.effective_modulus = bond_modulus;
+        b.stiffness_ratio = bond_stiffness_ratio;
+        b.tensile_strength = tensile_strength;
+        b.shear_strength = shear_strength;
+        b.radius_multiplier = radius_multiplier;
+        return b;
+    }
+};
+
+using MatrixMaterial = BondedMaterial;
+
+// Table 2, fibre column. E-glass: fibre strength 2150 MPa (WWFE-I, longitudinal tensile
+// strength of the fibre [lit, check]; the paper's fibres never break), density 2560 kg/m^3 [check].
+inline BondedMaterial fibre_material() {
+    BondedMaterial f;
+    f.contact_modulus = f.bond_modulus = 70e9;
+    f.contact_stiffness_ratio = f.bond_stiffness_ratio = 2.5;
+    f.tensile_strength = f.shear_strength = 2150e6;
+    f.density = 2560.0;
+    return f;
+}
+
+// A matrix specimen: contact and parallel bond in parallel (paper section 2).
+using MatrixModel = Model<Dim<2>, storage::SoA, neighbour::CellList, Laws<law::LinearContact, law::ParallelBond>,
+                          integrate::Leapfrog<damping::Local>>;
+
+namespace detail {
+inline void validate(const BondingSpec& s) {
+    require_non_negative("bonding gap_ratio", s.gap_ratio);
+    if (s.min_bonds < 0) throw_invalid("bonding min_bonds", s.min_bonds, "must be >= 0");
+    require_non_negative("bonding wall_stiffness", s.wall_stiffness);
+    require_in_range("bonding damping", s.damping, 0.0, 1.0);
+    require_in_range("bonding time_step_fraction", s.time_step_fraction, 1e-3, 1.0);
+    require_positive("bonding relax_ratio", s.relax_ratio);
+    if (s.relax_max_steps < 0) throw_invalid("relax_max_steps", static_cast<double>(s.relax_max_steps), "must be >= 0");
+    if (s.check_interval < 1) throw_invalid("bonding check_interval", static_cast<double>(s.check_interval), "must be >= 1");
+}
+}  // namespace detail
+
+// The pairs to bond, sorted (i < j). `extra` (if given) counts the pairs added for min_bonds.
+inline std::vector<IndexPair> bond_pairs(const Packing& p, const BondingSpec& s, std::size_t* extra = nullptr) {
+    detail::validate(s);
+    if (p.size() == 0) return {};
+    const double rmax = *std::max_element(p.radius.begin(), p.radius.end());
+    auto gap = [&](const IndexPair& q) {
+        return (p.position[q.second] - p.position[q.first]).norm() - p.radius[q.first] - p.radius[q.second];
+    };
+    const auto near = pairs_within(p, rmax);  // reach for the nearest-neighbour bonds too
+    std::vector<IndexPair> out;
+    std::vector<int> z(p.size(), 0);
+    std::vector<char> taken(near.size(), 0);
+    for (std::size_t k = 0; k < near.size(); ++k)
+        if (gap(near[k]) < s.gap_ratio * std::min(p.radius[near[k].first], p.radius[near[k].second])) {
+            out.push_back(near[k]);
+            taken[k] = 1;
+            ++z[near[k].first], ++z[near[k].second];
+        }
+    // Particles short of min_bonds: their nearest untaken neighbours by gap, in index order.
+    std::vector<std::vector<std::size_t>> of(p.size());
+    for (std::size_t k = 0; k < near.size(); ++k) of[near[k].first].push_back(k), of[near[k].second].push_back(k);
+    std::size_t added = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (z[i] >= s.min_bonds) continue;
+        auto& c = of[i];
+        std::stable_sort(c.begin(), c.end(), [&](std::size_t a, std::size_t b) { return gap(near[a]) < gap(near[b]); });
+        for (std::size_t k : c) {
+            if (z[i] >= s.min_bonds) break;
+            if (taken[k]) continue;
+            taken[k] = 1;
+            out.push_back(near[k]);
+            ++z[near[k].first], ++z[near[k].second];
+            ++added;
+        }
+    }
+    std::sort(out.begin(), out.end());
+    if (extra) *extra = added;
+    return out;
+}
+
+// Adds the packing's particles (density by phase) and its four walls.
+template <class M>
+void add_packing(M& model, const Packing& p, const std::function<double(std::uint16_t)>& density,
+                 double wall_stiffness) {
+    for (std::size_t i = 0; i < p.size(); ++i) model.add_particle({p.position[i], p.radius[i], density(p.phase[i]), p.phase[i]});
+    model.add_wall(make_wall<2>("left", {0.0, 0.0}, {1.0, 0.0}, wall_stiffness));
+    model.add_wall(make_wall<2>("right", {p.width, 0.0}, {-1.0, 0.0}, wall_stiffness));
+    model.add_wall(make_wall<2>("bottom", {0.0, 0.0}, {0.0, 1.0}, wall_stiffness));
+    model.add_wall(make_wall<2>("top", {0.0, p.height}, {0.0, -1.0}, wall_stiffness));
+}
+
+// The model's particles as a packing of the box W x H.
+template <class M>
+Packing packing_of(const M& model, double W, double H, std::uint64_t seed = 0) {
+    Packing p;
+    p.width = W, p.height = H, p.seed = seed;
+    p.position = model.particles().position;
+    p.radius = model.particles().radius;
+    p.phase = model.particles().phase;
+    return p;
+}
+
+// Cycles to `ratio` with the specimen's damping and step; throws IterationLimitError naming
+// the limit if it takes more than `max_steps`. Returns the steps used.
+template <class M>
+long settle(M& model, const BondingSpec& s, double* ratio_out, const char* what) {
+    model.integrator().damping = damping::Local(s.damping);
+    model.use_critical_fraction(s.time_step_fraction);
+    double ratio = 0.0;
+    const long steps = cycle_until(model, s.relax_ratio, s.relax_max_steps, s.check_interval, &ratio);
+    if (!(ratio < s.relax_ratio))
+        throw IterationLimitError(fmt::format("bonding: {} not at rest after relax_max_steps = {} cycles "
+                                              "(unbalanced-force ratio {:.3g}, criterion {:.3g})",
+                                              what, s.relax_max_steps, ratio, s.relax_ratio));
+    if (ratio_out) *ratio_out = ratio;
+    return steps;
+}
+
+// Walls out of reach: moved outwards by `by` (a wall cannot be removed from a model).
+template <class M>
+void retract_walls(M& model, double by) {
+    for (std::size_t k = 0; k < model.walls().size(); ++k) model.wall(k).point -= by * model.wall(k).normal;
+}
+
+inline std::size_t count_unbonded(std::size_t n, const std::vector<IndexPair>& pairs) {
+    std::vector<char> has(n, 0);
+    for (const auto& [i, j] : pairs) has[i] = has[j] = 1;
+    return static_cast<std::size_t>(std::count(has.begin(), has.end(), 0));
+}
+
+// Bonds a presettled specimen: bond_pairs on its current positions, each made by
+// `make_bond(i, j)`; then, without walls, retracts them and relaxes. Fills `r`.
+template <class M, class MakeBond>
+void bond_settled(M& model, double W, double H, const BondingSpec& s, MakeBond&& make_bond, BondingReport& r) {
+    const auto pairs = bond_pairs(packing_of(model, W, H), s, &r.extra_bonds);
+    for (const auto& [i, j] : pairs) make_bond(i, j);
+    r.bonds = pairs.size();
+    r.unbonded = count_unbonded(model.size(), pairs);
+    if (!s.keep_walls) retract_walls(model, std::max(W, H));
+    r.relax_steps = settle(model, s, &r.unbalanced_force_ratio, "bonded specimen");
+}
+
+// A bonded matrix specimen from a packing: every pair of bond_pairs gets a matrix parallel bond.
+inline MatrixModel make_matrix_specimen(const Packing& p, const MatrixMaterial& mat = {}, const BondingSpec& s = {},
+                                        BondingReport* report = nullptr) {
+    detail::validate(s);
+    require_positive("matrix density", mat.density);
+    MatrixModel model{law::LinearContact(mat.contact()), law::ParallelBond(mat.bond())};
+    BondingReport r;
+    add_packing(model, p, [&](std::uint16_t) { return mat.density; },
+                s.wall_stiffness > 0 ? s.wall_stiffness : 2.0 * mat.contact_modulus);
+    r.presettle_steps = settle(model, s, nullptr, "unbonded specimen");
+    bond_settled(model, p.width, p.height, s, [&](std::uint32_t i, std::uint32_t j) { model.bond<law::ParallelBond>(i, j); }, r);
+    if (report) *report = r;
+    return model;
+}
+
+}  // namespace crackle::specimen

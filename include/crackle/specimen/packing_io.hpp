@@ -1,0 +1,196 @@
+#pragma once
+// The packing file: one particle a row, read by every example that loads a specimen.
+//
+//   # crackle packing v1
+//   # One particle a row: centre x, y (m), radius (m), phase (0 matrix, 1 fibre).
+//   # The box is [0, width_m] x [0, height_m], bounded by walls.
+//   # width_m: 6.3e-05
+//   # height_m: 6.3e-05
+//   # particles: 14697
+//   # phase_0: 14697
+//   # porosity: 0.16
+//   # seed: 1
+//   x_m,y_m,radius_m,phase
+//   3.05e-07,2.77e-07,2.9e-07,0
+//   ...
+//
+// Rules: the first line is the format tag. Before the column header, lines "# key: value"
+// (key of a-z, 0-9, _) are metadata, other "#" lines are comments; width_m, height_m and
+// particles are required, phase_N / porosity / seed informative (a reader may check them),
+// anything else is kept for the caller. The header names the four columns in this order.
+// Each row: finite numbers, radius > 0, phase an integer 0-65535, centre inside the box;
+// the row count must equal `particles`. Blank lines and CRLF endings are accepted. Numbers are
+// written shortest round-trip, so a write-read cycle is exact. Errors name file and line.
+#include "crackle/io/file.hpp"
+#include "crackle/specimen/radius_expansion.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace crackle::specimen {
+
+inline constexpr std::string_view packing_format_tag = "# crackle packing v1";
+inline constexpr std::string_view packing_columns = "x_m,y_m,radius_m,phase";
+
+// A malformed packing file: the message starts with "source:line:" (line 0: the whole file).
+class PackingFileError : public std::runtime_error {
+public:
+    PackingFileError(std::string_view source, std::size_t line, std::string_view what)
+        : std::runtime_error(fmt::format("{}:{}: {}", source, line, what)), line_(line) {}
+    std::size_t line() const { return line_; }
+
+private:
+    std::size_t line_;
+};
+
+using PackingMetadata = std::vector<std::pair<std::string, std::string>>;
+
+inline std::string packing_csv_string(const Packing& p, const PackingMetadata& extra = {}) {
+    if (p.radius.size() != p.size() || p.phase.size() != p.size())
+        throw InvalidArgument(fmt::format("packing: {} positions but {} radii and {} phases", p.size(),
+                                          p.radius.size(), p.phase.size()));
+    std::map<std::uint16_t, std::size_t> counts;
+    for (auto ph : p.phase) ++counts[ph];
+    std::string s = fmt::format("{}\n# One particle a row: centre x, y (m), radius (m), phase (0 matrix, 1 fibre).\n"
+                                "# The box is [0, width_m] x [0, height_m], bounded by walls.\n"
+                                "# width_m: {}\n# height_m: {}\n# particles: {}\n",
+                                packing_format_tag, p.width, p.height, p.size());
+    for (const auto& [ph, c] : counts) s += fmt::format("# phase_{}: {}\n", ph, c);
+    s += fmt::format("# porosity: {}\n# seed: {}\n", porosity(p), p.seed);
+    for (const auto& [k, v] : extra) s += fmt::format("# {}: {}\n", k, v);
+    s += packing_columns;
+    s += '\n';
+    for (std::size_t i = 0; i < p.size(); ++i)
+        s += fmt::format("{},{},{},{}\n", p.position[i].x(), p.position[i].y(), p.radius[i], p.phase[i]);
+    return s;
+}
+
+// Written atomically (path.partial, then rename), like every other output.
+inline void write_packing_csv(const std::filesystem::path& path, const Packing& p, const PackingMetadata& extra = {}) {
+    io::write_file_atomically(path, packing_csv_string(p, extra));
+}
+
+namespace detail {
+inline std::string_view trim(std::string_view s) {
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+    return s;
+}
+inline bool parse_double(std::string_view s, double& v) {
+    s = trim(s);
+    if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    return !s.empty() && ec == std::errc() && end == s.data() + s.size();
+}
+}  // namespace detail
+
+// Parses a packing file's text; `source` names it in errors. Metadata (all keys, as written)
+// goes to `metadata` if given.
+inline Packing parse_packing_csv(std::string_view text, std::string_view source = "<text>",
+                                 PackingMetadata* metadata = nullptr) {
+    Packing p;
+    PackingMetadata meta;
+    std::size_t line_no = 0, expected = 0;
+    bool tag = false, header = false, have_w = false, have_h = false, have_n = false;
+    auto fail = [&](std::string_view why) -> void { throw PackingFileError(source, line_no, why); };
+    auto number = [&](std::string_view key, std::string_view v, double& out) {
+        if (!detail::parse_double(v, out) || !std::isfinite(out))
+            fail(fmt::format("'{}' must be a finite number, got '{}'", key, v));
+    };
+    std::size_t pos = 0;
+    while (pos < text.size()) {
+        std::size_t end = text.find('\n', pos);
+        if (end == std::string_view::npos) end = text.size();
+        const std::string_view line = detail::trim(text.substr(pos, end - pos));
+        pos = end + 1;
+        ++line_no;
+        if (!tag) {
+            if (line != packing_format_tag)
+                fail(fmt::format("not a crackle packing file: the first line must be '{}'", packing_format_tag));
+            tag = true;
+            continue;
+        }
+        if (line.empty()) continue;
+        if (line.front() == '#') {
+            if (header) continue;  // comments after the header carry no metadata
+            const std::string_view body = detail::trim(line.substr(1));
+            const auto colon = body.find(':');
+            if (colon == std::string_view::npos) continue;
+            const std::string_view key = body.substr(0, colon), value = detail::trim(body.substr(colon + 1));
+            if (key.empty() || key.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string_view::npos)
+                continue;  // a free comment that happens to contain ':'
+            meta.emplace_back(std::string(key), std::string(value));
+            double v = 0.0;
+            if (key == "width_m" || key == "height_m") {
+                number(key, value, v);
+                if (!(v > 0.0)) fail(fmt::format("'{}' must be > 0, got {}", key, v));
+                (key == "width_m" ? p.width : p.height) = v;
+                (key == "width_m" ? have_w : have_h) = true;
+            } else if (key == "particles") {
+                number(key, value, v);
+                if (!(v >= 0.0) || v != std::floor(v) || v > 4e9) fail(fmt::format("'particles' must be a count, got '{}'", value));
+                expected = static_cast<std::size_t>(v);
+                have_n = true;
+            } else if (key == "seed") {
+                const auto [e, ec] = std::from_chars(value.data(), value.data() + value.size(), p.seed);
+                if (ec != std::errc() || e != value.data() + value.size())
+                    fail(fmt::format("'seed' must be an unsigned integer, got '{}'", value));
+            }
+            continue;
+        }
+        if (!header) {
+            if (line != packing_columns)
+                fail(fmt::format("expected the column header '{}', got '{}'", packing_columns, line));
+            for (auto [ok, key] : {std::pair{have_w, "width_m"}, {have_h, "height_m"}, {have_n, "particles"}})
+                if (!ok) fail(fmt::format("missing '# {}: ...' before the column header", key));
+            header = true;
+            p.position.reserve(expected), p.radius.reserve(expected), p.phase.reserve(expected);
+            continue;
+        }
+        std::string_view f[4];
+        std::size_t start = 0, count = 0;
+        for (std::size_t k = 0; k <= line.size(); ++k)
+            if (k == line.size() || line[k] == ',') {
+                if (count < 4) f[count] = line.substr(start, k - start);
+                ++count;
+                start = k + 1;
+            }
+        if (count != 4) fail(fmt::format("expected 4 fields ({}), got {}", packing_columns, count));
+        double x = 0, y = 0, r = 0, ph = 0;
+        const char* names[] = {"x_m", "y_m", "radius_m", "phase"};
+        double* out[] = {&x, &y, &r, &ph};
+        for (int k = 0; k < 4; ++k)
+            if (!detail::parse_double(f[k], *out[k]) || !std::isfinite(*out[k]))
+                fail(fmt::format("{} must be a finite number, got '{}'", names[k], detail::trim(f[k])));
+        if (!(r > 0.0)) fail(fmt::format("radius_m must be > 0, got {}", r));
+        if (ph != std::floor(ph) || ph < 0 || ph > 65535) fail(fmt::format("phase must be an integer 0-65535, got {}", ph));
+        if (x < 0.0 || x > p.width || y < 0.0 || y > p.height)
+            fail(fmt::format("centre ({}, {}) lies outside the box [0, {}] x [0, {}]", x, y, p.width, p.height));
+        if (p.size() == expected) fail(fmt::format("more rows than 'particles: {}'", expected));
+        p.position.emplace_back(x, y);
+        p.radius.push_back(r);
+        p.phase.push_back(static_cast<std::uint16_t>(ph));
+    }
+    if (!tag) throw PackingFileError(source, 0, "empty file: not a crackle packing file");
+    if (!header) throw PackingFileError(source, line_no, fmt::format("no column header '{}'", packing_columns));
+    if (p.size() != expected)
+        throw PackingFileError(source, line_no, fmt::format("{} particle rows but 'particles: {}'", p.size(), expected));
+    if (metadata) *metadata = std::move(meta);
+    return p;
+}
+
+inline Packing read_packing_csv(const std::filesystem::path& path, PackingMetadata* metadata = nullptr) {
+    const std::string text = io::read_text_file(path);
+    return parse_packing_csv(text, path.string(), metadata);
+}
+
+}  // namespace crackle::specimen

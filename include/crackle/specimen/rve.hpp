@@ -1,0 +1,186 @@
+#pragma once
+// A fibre RVE (paper section 4.1, Fig 8): random fibres (generate_fibre_layout) over a
+// radius-expansion packing of the same box, phases by geometry, three pair laws.
+//  - Phases: a particle whose centre lies inside a fibre (fibre_containing, boundary included)
+//    is fibre (1), every other particle matrix (0). Exact: no tolerance, no smoothing.
+//  - Pairs (bond_pairs): both matrix -> matrix parallel bond; both in the same fibre -> fibre
+//    parallel bond; fibre-matrix -> SofteningInterface (the interface, "phase 2", is a pair
+//    property). Particles of two different fibres (fibres closer than a particle) also get the
+//    interface: between two fibres the weak link is the interface, not glass.
+//  - Materials: Table 2 (see BondedMaterial); the interface is as stiff as the fibre (paper 4.1)
+//    with strength = the matrix cohesion, 39.7 MPa (Eq 25, Y_mc 120 MPa, phi 23 deg), in both
+//    modes; its softening is SofteningInterface's default (stated there).
+//  - Wall-bounded like the paper's tests (platens/boundary particles), so the fibre layout is
+//    wall-bounded too (periodic = false, fibres kept wall_gap from the walls).
+//  - Seeded: RVE #k uses seed k for the fibre layout and for the packing, whose packing is then
+//    the matrix packing make_specimen --seed k writes (so either may be reused).
+#include "crackle/law/mohr_coulomb.hpp"
+#include "crackle/law/softening_interface.hpp"
+#include "crackle/specimen/bonding.hpp"
+#include "crackle/specimen/fibre_layout.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+namespace crackle::specimen {
+
+inline constexpr std::uint16_t matrix_phase = 0;
+inline constexpr std::uint16_t fibre_phase = 1;
+
+using RveModel = Model<Dim<2>, storage::SoA, neighbour::CellList,
+                       Laws<law::LinearContact, law::ParallelBond, law::SofteningInterface>,
+                       integrate::Leapfrog<damping::Local>>;
+
+// Interface (paper 4.1, Eq 25): the fibre's stiffness, the matrix cohesion as strength.
+inline law::InterfaceMaterial interface_material(const BondedMaterial& fibre = fibre_material()) {
+    law::InterfaceMaterial m;
+    m.effective_modulus = fibre.bond_modulus;
+    m.stiffness_ratio = fibre.bond_stiffness_ratio;
+    m.tensile_strength = m.shear_strength = law::mohr_coulomb_cohesion(120e6, 23.0 * std::numbers::pi / 180.0);
+    return m;
+}
+
+struct RveMaterials {
+    BondedMaterial matrix{};
+    BondedMaterial fibre = fibre_material();
+    law::InterfaceMaterial interface = interface_material();
+};
+
+struct RveSpec {
+    double box = 63e-6;            // m, side of the square RVE [paper 4.1]
+    double volume_fraction = 0.6;  // fibre V_f
+    std::uint64_t seed = 1;        // RVE #seed
+    FibreLayoutSpec fibres{};      // diameters, gaps, iterations; box, V_f, seed, periodic are set from above
+    PackingSpec packing{};         // radii, porosity, ...; width, height, seed are set from above
+    BondingSpec bonding{};
+    RveMaterials materials{};
+};
+
+struct RveCounts {
+    std::size_t fibres = 0;
+    std::size_t particles = 0, fibre_particles = 0, matrix_particles = 0;
+    std::size_t matrix_bonds = 0, fibre_bonds = 0;
+    std::size_t interface_pairs = 0;     // all SofteningInterface pairs
+    std::size_t fibre_fibre_interfaces = 0;  // of which between particles of two different fibres
+    double particle_fibre_fraction = 0.0;    // fibre particles' disc area / all particles' disc area
+};
+
+struct Rve {
+    FibreLayout layout;
+    Packing packing;           // with phases (by these positions: the packing's, before presettling)
+    std::vector<int> fibre_of; // fibre index of each particle, -1 for matrix
+    RveModel model;
+    RveCounts counts;
+    BondingReport bonding;
+    double settle_displacement = 0.0;  // m, largest particle displacement while presettling
+    std::size_t edge_crossings = 0;    // settled centres on the other side of a fibre edge
+};
+
+// Fibre of each particle by its centre (exact), -1 for matrix.
+inline std::vector<int> fibre_index_of(const FibreLayout& layout, const Packing& p) {
+    std::vector<int> f(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) f[i] = fibre_containing(layout, p.position[i]);
+    return f;
+}
+
+// Sets each particle's phase from the layout; returns fibre_index_of.
+inline std::vector<int> assign_phases(Packing& p, const FibreLayout& layout) {
+    auto f = fibre_index_of(layout, p);
+    for (std::size_t i = 0; i < p.size(); ++i) p.phase[i] = f[i] >= 0 ? fibre_phase : matrix_phase;
+    return f;
+}
+
+// Builds the bonded RVE from a layout and a packing of the same box (phases are overwritten).
+inline Rve assemble_rve(FibreLayout layout, Packing packing, const RveMaterials& mat = {}, const BondingSpec& bs = {}) {
+    const double tol = 1e-9 * layout.box;
+    if (std::abs(packing.width - layout.box) > tol || std::abs(packing.height - layout.box) > tol)
+        throw InvalidArgument(fmt::format("RVE: packing box {} x {} m differs from the fibre layout's box {} m",
+                                          packing.width, packing.height, layout.box));
+    if (layout.periodic)
+        throw InvalidArgument("RVE: the fibre layout is periodic but the RVE is wall-bounded; generate it with "
+                              "periodic = false");
+    require_positive("matrix density", mat.matrix.density);
+    require_positive("fibre density", mat.fibre.density);
+    Rve rve;
+    rve.fibre_of = assign_phases(packing, layout);
+    law::LinearContact contact;
+    contact.set_material(matrix_phase, mat.matrix.contact());
+    contact.set_material(fibre_phase, mat.fibre.contact());
+    law::ParallelBond bond;
+    bond.set_material(matrix_phase, matrix_phase, mat.matrix.bond());
+    bond.set_material(fibre_phase, fibre_phase, mat.fibre.bond());
+    law::SofteningInterface iface;
+    iface.set_material(matrix_phase, fibre_phase, mat.interface);
+    iface.set_material(fibre_phase, fibre_phase, mat.interface);
+    rve.model = RveModel(contact, bond, iface);
+
+    add_packing(rve.model, packing,
+                [&](std::uint16_t ph) { return ph == fibre_phase ? mat.fibre.density : mat.matrix.density; },
+                bs.wall_stiffness > 0 ? bs.wall_stiffness : 2.0 * mat.matrix.contact_modulus);
+    // Presettle unbonded (see bonding.hpp). Phases stay those of the packing's positions; the
+    // settling moves particles by a small fraction of a radius, reported with the centres it
+    // carries across a fibre edge.
+    rve.bonding.presettle_steps = settle(rve.model, bs, nullptr, "unbonded RVE");
+    const auto& x = rve.model.particles().position;
+    for (std::size_t i = 0; i < packing.size(); ++i) {
+        rve.settle_displacement = std::max(rve.settle_displacement, (x[i] - packing.position[i]).norm());
+        rve.edge_crossings += fibre_containing(layout, x[i]) != rve.fibre_of[i];
+    }
+    auto& c = rve.counts;
+    bond_settled(rve.model, packing.width, packing.height, bs, [&](std::uint32_t i, std::uint32_t j) {
+        const int fi = rve.fibre_of[i], fj = rve.fibre_of[j];
+        if (fi < 0 && fj < 0) rve.model.bond<law::ParallelBond>(i, j), ++c.matrix_bonds;
+        else if (fi == fj) rve.model.bond<law::ParallelBond>(i, j), ++c.fibre_bonds;
+        else {
+            rve.model.bond<law::SofteningInterface>(i, j);
+            ++c.interface_pairs;
+            c.fibre_fibre_interfaces += fi >= 0 && fj >= 0;
+        }
+    }, rve.bonding);
+    c.fibres = layout.fibres.size();
+    c.particles = packing.size();
+    double fa = 0.0, all = 0.0;
+    for (std::size_t i = 0; i < packing.size(); ++i) {
+        const double a = std::numbers::pi * packing.radius[i] * packing.radius[i];
+        all += a;
+        if (packing.phase[i] == fibre_phase) ++c.fibre_particles, fa += a;
+    }
+    c.matrix_particles = c.particles - c.fibre_particles;
+    c.particle_fibre_fraction = all > 0 ? fa / all : 0.0;
+    rve.layout = std::move(layout);
+    rve.packing = std::move(packing);
+    return rve;
+}
+
+namespace detail {
+inline FibreLayoutSpec layout_spec(const RveSpec& s) {
+    FibreLayoutSpec f = s.fibres;
+    f.box = s.box;
+    f.volume_fraction = s.volume_fraction;
+    f.seed = s.seed;
+    f.periodic = false;
+    return f;
+}
+}  // namespace detail
+
+// RVE #seed: fibre layout and packing both from spec.seed.
+inline Rve make_rve(const RveSpec& s) {
+    require_positive("RVE box", s.box);
+    auto layout = generate_fibre_layout(detail::layout_spec(s));  // validates V_f before any packing work
+    PackingSpec ps = s.packing;
+    ps.width = ps.height = s.box;
+    ps.seed = s.seed;
+    return assemble_rve(std::move(layout), pack_radius_expansion(ps), s.materials, s.bonding);
+}
+
+// The same with a packing made earlier (read from a file, say); its box must be spec.box.
+inline Rve make_rve(const RveSpec& s, Packing packing) {
+    require_positive("RVE box", s.box);
+    return assemble_rve(generate_fibre_layout(detail::layout_spec(s)), std::move(packing), s.materials, s.bonding);
+}
+
+}  // namespace crackle::specimen
