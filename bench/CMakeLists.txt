@@ -31,3 +31,15 @@ target_link_libraries(stability PRIVATE crackle::crackle CLI11::CLI11)
 # No crackle: plain arrays only (CLI11 for its options).
 crackle_bench(bare_kernel bare_kernel.cpp)
 target_link_libraries(bare_kernel PRIVATE CLI11::CLI11)
+
+# Time step / density scaling / loading rate against error (issue #4; owned with the calibration).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/time_step_error.cpp)
+  crackle_bench(time_step_error time_step_error.cpp)
+  target_link_libraries(time_step_error PRIVATE crackle::crackle CLI11::CLI11)
+endif()
+
+# Specimen generation: radius-expansion packing + bonding of the 63 um matrix sample (time, VmHWM).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/packing.cpp)
+  crackle_bench(packing packing.cpp)
+  target_link_libraries(packing PRIVATE crackle::crackle CLI11::CLI11)
+endif()

@@ -42,14 +42,21 @@ def busy_cores(seconds):
 
 
 def command(build, cfg, steps):
-    """`bare`, `COMPOSITION:THREADS`, or `PROGRAM:COMPOSITION:THREADS` for another throughput build."""
+    """`bare` | `COMPOSITION:THREADS` (programs of --build), or `PROGRAM:bare` |
+    `PROGRAM:COMPOSITION:THREADS` for a bare_kernel or throughput program elsewhere
+    (another build folder, an experimental engine)."""
     b = os.path.join(build, "bench")
-    if cfg == "bare":
-        return [os.path.join(b, "bare_kernel"), "--steps", str(steps), "--json"]
     parts = cfg.split(":")
+    if parts[-1] == "bare":
+        prog = parts[0] if len(parts) == 2 else os.path.join(b, "bare_kernel")
+        return [prog, "--steps", str(steps), "--json"]
     prog = parts[0] if len(parts) == 3 else os.path.join(b, "throughput")
     comp, threads = parts[-2:]
     return [prog, "--composition", comp, "--threads", threads, "--steps", str(steps), "--json"]
+
+
+def threads_of(cfg):
+    return 1 if cfg.split(":")[-1] == "bare" else int(cfg.split(":")[-1])
 
 
 def timed(cmd):
@@ -71,14 +78,22 @@ def collect(args):
     k = 0
     with open(args.out, "a") as out:
         while time.monotonic() < deadline:
-            cfg = args.configs[k % len(args.configs)]
+            # The next configuration, in turn, whose cores are idle now: others may use the
+            # cores a run leaves free. Runs that need more wait for their turn to come round.
             w0 = time.monotonic()
-            while busy_cores(1.0) > args.idle and time.monotonic() < deadline:
-                pass
-            if time.monotonic() >= deadline:
+            cfg = None
+            while cfg is None and time.monotonic() < deadline:
+                busy = busy_cores(1.0)
+                for d in range(len(args.configs)):
+                    c = args.configs[(k + d) % len(args.configs)]
+                    if busy <= max(0, (os.cpu_count() or 1) - threads_of(c)) + args.idle:
+                        cfg, k = c, k + d
+                        break
+            if cfg is None:
                 break
+            threads = threads_of(cfg)
             run, wall, other = timed(command(args.build, cfg, args.steps))
-            rec = {"config": cfg, "other_load": round(other, 3), "idle_wait_s": round(time.monotonic() - w0 - wall, 1),
+            rec = {"config": cfg, "threads": threads, "other_load": round(other, 3), "idle_wait_s": round(time.monotonic() - w0 - wall, 1),
                    "wall_s": round(wall, 3), "loadavg": open("/proc/loadavg").read().split()[0], "run": run}
             out.write(json.dumps(rec) + "\n")
             out.flush()
@@ -88,12 +103,16 @@ def collect(args):
 
 def summary(args):
     recs = [json.loads(l) for l in open(args.summary) if l.strip()]
-    print(f"runs kept: other load <= {args.max_other} cores during the run")
+    ncpu = os.cpu_count() or 1
+    free = args.spare_cores
+    print(f"runs kept: other load during the run <= {args.max_other} cores"
+          + (f" beyond the {ncpu} - threads cores the run leaves free" if free else ""))
     print(f"{'config':<11}{'median M p-s/s':>15}{'best':>8}{'M bond-s/s':>12}{'kept/all':>10}{'other load (kept)':>20}")
     med = {}
     for cfg in dict.fromkeys(r["config"] for r in recs):
         rs = [r for r in recs if r["config"] == cfg]
-        kept = [r for r in rs if r["other_load"] <= args.max_other]
+        limit = args.max_other + (max(0, ncpu - threads_of(cfg)) if free else 0)
+        kept = [r for r in rs if r["other_load"] <= limit]
         if not kept:
             continue
         rates = [r["run"]["particle_steps_per_s"] for r in kept]
@@ -114,12 +133,15 @@ def main():
     p.add_argument("--build", default="build-bench")
     p.add_argument("--minutes", type=float, default=20.0)
     p.add_argument("--steps", type=int, default=10000)
-    p.add_argument("--idle", type=float, default=0.15, help="start a run only when others use <= this many cores")
+    p.add_argument("--idle", type=float, default=0.15,
+                   help="start a run when others use <= this many cores beyond those the run leaves free")
     p.add_argument("--out", default="quiet_runs.jsonl")
     p.add_argument("--configs", nargs="+", default=CONFIGS,
                    help="bare | COMPOSITION:THREADS | PROGRAM:COMPOSITION:THREADS (default: %(default)s)")
     p.add_argument("--summary", help="summarise a JSONL file instead of collecting")
-    p.add_argument("--max-other", type=float, default=0.25)
+    p.add_argument("--max-other", type=float, default=0.25, help="summary: keep runs with others below this")
+    p.add_argument("--spare-cores", action="store_true",
+                   help="summary: also allow others on the cores a run does not use (1-thread runs on 2 cores)")
     args = p.parse_args()
     if args.summary:
         summary(args)

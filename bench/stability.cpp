@@ -28,7 +28,7 @@
 //
 // The margin is also predicted: the largest eigenvalue w_max^2 of M^-1 K (translations
 // and rotations of the free particles) by power iteration, with K applied by the engine's
-// own compute_forces on a tiny displacement; leapfrog is stable for w_max dt < 2, so
+// own pair forces (one step) on a tiny displacement; leapfrog is stable for w_max dt < 2, so
 // f_max = 2 / (w_max dt_c).
 //
 // Energy drift: the same lattice with both boundary rows held still and the free particles
@@ -141,7 +141,9 @@ Probe probe(const Options& o, double f, double dc, bool direct = false) {
 
 // Largest eigenvalue of M^-1 K over the free degrees of freedom (x, y, rotation), with K
 // applied by the engine: positions displaced by s u, velocities s u / dt and spins
-// s theta / dt from an unloaded state, so one compute_forces() returns -K (s z).
+// s theta / dt from an unloaded state, so the pair forces of one step() (evaluated before
+// it integrates, with the step's dt as increment) are -K (s z). compute_forces() would not
+// do: it measures with zero increments, so the incremental shear and moment would drop out.
 double omega_max_squared(const Options& o, double dc, int iterations) {
     M m = build(o, 0.0);
     m.set_time_step(dc, {.safety = 1.0, .density_scaling = false});
@@ -169,7 +171,7 @@ double omega_max_squared(const Options& o, double dc, int iterations) {
         }
         auto& st = m.pair_set<law::ParallelBond>().state;
         std::fill(st.begin(), st.end(), law::ParallelBond::State{});
-        m.compute_forces();
+        m.step();  // forces at the displaced configuration; what it integrates is overwritten next time
         for (std::size_t i = 0; i < n; ++i) {
             const bool fr = !p.fixity[i];
             ku[2 * i] = fr ? -p.force[i].x() / s : 0.0;
@@ -225,7 +227,7 @@ Drift energy_drift(const Options& o, double f, double dc) {
         }
         m.step();
         if (sample) {
-            // compute_forces ran at x(t): strain energy is at t; kinetic at t from v(t -+ dt/2).
+            // The step evaluated the pairs at x(t): strain energy is at t; kinetic at t from v(t -+ dt/2).
             double ke = 0.0;
             for (std::size_t i = 0; i < m.size(); ++i) {
                 const Vec<2> v = 0.5 * (v_prev[i] + p.velocity[i]);

@@ -9,3 +9,8 @@ endfunction()
 
 crackle_add_example(lattice_compression)
 crackle_add_example(custom_bond_law)
+crackle_add_example(calibrate)
+
+# Specimens: radius-expansion packing + bonding, and fibre RVEs (paper 3.1, 4.1).
+crackle_add_example(make_specimen)
+crackle_add_example(make_rve)

@@ -48,9 +48,10 @@ std::filesystem::path test_out(const std::string& name) {
 }  // namespace
 
 // 24 x 28 lattice; the outer layer (two rows or columns each side) is driven. The closed form
-// assumes an affine field, which the driven boundary imposes; the interior stress counts the
-// bonds whose midpoint lies in the interior box, exact for the lattice up to the bonds cut by
-// the box edge (O(1/n)). Measured error below 1 %; tolerance 2 %.
+// assumes an affine field, which the driven boundary imposes; the interior stress weights each
+// bond by the part of its branch vector inside the interior box, exact for a homogeneous
+// field. Measured -0.11 %; tolerance 1 %. (Counting bonds 0/1 by midpoint instead was off by
+// +6.8 % here: the box edges cut through rows of midpoints.)
 TEST_CASE("shear: a hex lattice in direct shear gives the closed-form shear modulus") {
     LatticeModel m;
     build(m, 24, 28);
@@ -65,7 +66,7 @@ TEST_CASE("shear: a hex lattice in direct shear gives the closed-form shear modu
     MESSAGE("G = " << r.shear_modulus << " (closed form " << G << "), max KE/SE " << r.max_energy_ratio << ", "
                    << r.steps << " steps, " << r.boundary_particles << " boundary, " << r.interior_particles
                    << " interior");
-    CHECK(rel_diff(r.shear_modulus, G) < 0.02);
+    CHECK(rel_diff(r.shear_modulus, G) < 0.01);
     CHECK(r.quasi_static);
     CHECK(r.stop == protocol::StopReason::target_strain);
     CHECK(r.stress_fit.r2 > 0.999);

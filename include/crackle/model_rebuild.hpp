@@ -103,9 +103,11 @@ TimeStepReport CRACKLE_MODEL::apply_time_step() {
     r.limiting_particle = crit.limiting_particle;
     r.safety = step_options_.safety;
     if (fraction_of_critical_ > 0.0) {
-        if (!std::isfinite(crit.dt))
+        // Nothing connected (every bond broken, say): keep the last step rather than stop a
+        // run that is merely falling apart; only refuse when there never was one.
+        if (!std::isfinite(crit.dt) && !(dt_ > 0.0))
             throw InvalidArgument("use_critical_fraction: nothing in the scene is connected, so there is no critical step");
-        dt_ = fraction_of_critical_ * crit.dt;
+        if (std::isfinite(crit.dt)) dt_ = fraction_of_critical_ * crit.dt;
     } else if (dt_ > step_options_.safety * crit.dt) {
         if (!step_options_.density_scaling)
             throw InvalidArgument(fmt::format(

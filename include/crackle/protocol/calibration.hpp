@@ -20,7 +20,7 @@
 //  4. Strength (matrix): compression to failure (stop at 80 % post-peak) for a few bond strengths,
 //     a least-squares line Y(σ̄c), σ̄c* = (Y_target - b)/a, and one verification run.
 // Each test runs on a fresh model built from the same packing (so every evaluation starts
-// from the same state), bonded where discs touch and relaxed free of walls.
+// from the same state), bonded where discs touch and relaxed to equilibrium (release_packing).
 #include "crackle/core/error.hpp"
 #include "crackle/integrate/damping.hpp"
 #include "crackle/integrate/leapfrog.hpp"
@@ -36,6 +36,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -74,15 +75,24 @@ inline double paper_plane_E(double E, double nu) { return E * (1.0 - paper_plane
 inline Targets matrix_targets() { return {3.12e9, 0.259, 1.24e9, 120e6, 3.16e9, 0.262, 1.21e9}; }
 inline Targets fibre_targets() { return {71.96e9, 0.166, NAN, NAN, 72.2e9, 0.170, NAN}; }
 
-// How each test loads the specimen. The rate is a strain rate (1/s): the platens approach at
-// rate x gap (each wall at half), the shear boundary at gamma-dot = rate.
+// How each test loads the specimen. The rate is a strain rate: the platens approach at
+// rate x gap (each wall at half), the shear boundary at gamma-dot = rate. Given as strain per
+// wave transit (strain_rate = 0), rate = strain_per_transit x c / L with c = sqrt(E_target /
+// density) and L the sample height: quasi-static error depends on that number, not on the
+// rate alone (bench/time_step_error: on a 16 um sample 3e-5 per transit, 3e3/s, costs E and
+// nu < 0.1 %; 1e-4 costs 6-11 %; the peak strength moves ~1 % up to 3e-4).
 struct LoadSettings {
-    double strain_rate = 1e3;     // 1/s
+    double strain_rate = 0.0;          // 1/s; 0: from strain_per_transit
+    double strain_per_transit = 3e-5;  // strain added while a P-wave crosses the sample
     double target_strain = 2e-3;  // platen (or imposed shear) strain at which the run stops
-    double dt_factor = 0.8;       // dt / critical step; above 1: density scaling (set_time_step)
+    double dt_factor = 2.0;       // dt / critical step; above 1: density scaling (set_time_step);
+                                  // 2 costs < 0.7 % on E, nu and peak (bench), 4 costs 12 % on nu
     double stop_fraction = 0.0;   // 0.8 for strength runs
     double window_lo = 0.5;       // elastic window (fractions of the largest strain before the peak,
     double window_hi = 1.0;       // or of the peak stress after one): the upper half skips the seating
+    double rate(double E, double density, double length) const {
+        return strain_rate > 0.0 ? strain_rate : strain_per_transit * std::sqrt(E / density) / length;
+    }
 };
 
 struct CalibrationOptions {
@@ -95,10 +105,14 @@ struct CalibrationOptions {
     int max_evaluations = 12;      // of ν(α)
     int max_rescales = 3;          // E rescale + verify rounds
     LoadSettings elastic{};
-    LoadSettings shear{1e3, 2e-3, 0.8, 0.0, 0.5, 1.0};
-    LoadSettings strength{2e3, 0.15, 0.8, 0.8, 0.1, 0.5};
+    LoadSettings shear{};
+    LoadSettings strength{0.0, 3e-4, 0.15, 2.0, 0.8, 0.1, 0.5};
     std::vector<double> strength_factors{0.85, 1.15};  // around the first prediction of σ̄c*
+    double strength_tolerance = 0.02;  // relative, on the verified strength
+    int max_strength_iterations = 2;   // extra fit + verify rounds
     double first_bond_strength = 0.0;  // σ̄c of the first strength run; 0: 0.6 x target strength
+    bool release = false;          // true: release the packing before bonding (see release_packing)
+    double relax_ratio = 1e-4;     // without release: unbalanced-force ratio after bonding
     double relax_overlap = 1e-4;   // release until every overlap is below this x a radius
     long relax_steps = 20000;
     double bond_gap = 0.01;        // bond pairs closer than this x the smallest radius
@@ -129,13 +143,14 @@ struct CalibrationResult {
 };
 
 // A packing ready for bonding: the pairs to bond are those touching in the packed state
-// (closer than bond_gap x the smallest radius), and the positions are those of the packing
-// released from its walls. A radius-expansion packing ends under a confining pressure (tens of
-// MPa here, ~1 % strain of the bonded solid) that would otherwise be locked into the bonds and
-// drift through every test; cycled free of walls with frictionless contacts, the overlaps relax
-// to ~0 (PFC's locked-in stress reduction taken to zero). Bonding the packed state's pairs
-// keeps its coordination (~4; the released state alone has fewer touching pairs). Made once;
-// every test builds a fresh model from it.
+// (closer than bond_gap x the smallest radius); discs with fewer than two bonds are dropped.
+// Positions: by default the packed ones, with the packing's contact forces locked in (PFC's
+// practice): each test's fresh model is relaxed after bonding (relax_ratio) until contacts in
+// compression and bonds in tension balance, a self-stressed state that stays put. With
+// `release`, the packing is first cycled free of its walls until the overlaps vanish (no
+// locked-in force), which leaves contacts only touching: they close in compression and open in
+// tension, and the measured nu comes out far higher (0.57 at alpha = 2 against 0.22 locked-in,
+// 20 um sample), well above the paper's 0.26 at alpha = 5.
 struct BondedPacking {
     specimen::Packing packing;     // released positions
     std::vector<IndexPair> pairs;  // to bond
@@ -155,7 +170,7 @@ inline BondedPacking release_packing(const specimen::Packing& pk, double modulus
     // discs would fly apart; velocities are zeroed every few steps instead, so each disc only
     // moves down its own force until the overlaps are gone.
     long used = 0;
-    for (; used < o.relax_steps; used += 10) {
+    for (; o.release && used < o.relax_steps; used += 10) {
         model.run(10);
         for (auto& v : model.particles().velocity) v.setZero();
         if (used % 500 == 0) {
@@ -216,6 +231,13 @@ inline BondedDiscModel make_specimen(const BondedPacking& bp, const MicroParamet
     for (std::size_t i = 0; i < pk.size(); ++i)
         model.add_particle({pk.position[i], pk.radius[i], density, pk.phase.empty() ? std::uint16_t{0} : pk.phase[i]});
     for (const auto& [i, j] : bp.pairs) model.bond<law::ParallelBond>(i, j);
+    if (!o.release) {
+        model.use_critical_fraction(0.8);
+        double ratio = 0.0;
+        const long used = specimen::cycle_until(model, o.relax_ratio, o.relax_steps, 100, &ratio);
+        if (o.progress) fmt::print(stderr, "[calibrate] bonded specimen relaxed: {} steps, ratio {:.3g}\n", used, ratio);
+        for (auto& v : model.particles().velocity) v.setZero();
+    }
     return model;
 }
 
@@ -236,7 +258,7 @@ inline CompressionResult compression_test(const BondedPacking& pk, const MicroPa
     if (bonds) *bonds = detail::bond_count(model);
     UniaxialCompressionOptions c;
     c.axis = 1;
-    c.wall_velocity = 0.5 * load.strain_rate * pk.packing.height;
+    c.wall_velocity = 0.5 * load.rate(o.targets.youngs_modulus, density, pk.packing.height) * pk.packing.height;
     c.target_strain = load.target_strain;
     c.stop_fraction = load.stop_fraction;
     c.window_lo = load.window_lo;
@@ -257,7 +279,7 @@ inline ShearResult shear_test(const BondedPacking& pk, const MicroParameters& m,
                               const LoadSettings& load, const CalibrationOptions& o, const std::string& label) {
     auto model = make_specimen(pk, m, density, o);
     DirectShearOptions s;
-    s.shear_rate = load.strain_rate;
+    s.shear_rate = load.rate(o.targets.youngs_modulus, density, pk.packing.height);
     s.target_strain = load.target_strain;
     s.stop_fraction = load.stop_fraction;
     s.window_lo = load.window_lo;
@@ -285,6 +307,10 @@ inline void check(const CalibrationOptions& o) {
                            "disc packing may exceed it a little but the search may fail\n", o.targets.poisson_ratio);
 }
 
+struct RootEvaluationPoint {
+    double distance, alpha, nu;
+};
+
 // Steps 1-2: α for ν, then E_c for E. Evaluations are appended to `res`.
 inline void calibrate_elastic(const BondedPacking& pk, double density, const CalibrationOptions& o,
                               CalibrationResult& res) {
@@ -311,12 +337,24 @@ inline void calibrate_elastic(const BondedPacking& pk, double density, const Cal
         o.alpha_lo, o.alpha_hi, o.alpha_min, o.alpha_max,
         {.f_tolerance = o.tolerance * t.poisson_ratio, .x_tolerance = 1e-4, .max_evaluations = o.max_evaluations});
     m.alpha = nu_root.root;
-    // The evaluation at the root gives E at this α.
-    double E = NAN, nu = NAN;
-    for (const auto& e : res.evaluations)
+    // The evaluation at the root gives E at this α. Then rounds of E_c <- E_c E_t / E, with a
+    // secant step of α on ν (slope from the two ν-stage points nearest the root) when the
+    // verification shows ν drifted out of tolerance (it moves slightly with E_c through the
+    // loading rate relative to the wave speed).
+    double E = NAN, nu = NAN, slope = NAN;
+    std::vector<RootEvaluationPoint> pts;
+    for (const auto& e : res.evaluations) {
         if (e.micro.alpha == m.alpha && e.micro.contact_modulus == m.contact_modulus)
             E = e.result.youngs_modulus, nu = e.result.poisson_ratio;
-    for (int k = 0; k < o.max_rescales && !(std::abs(E / t.youngs_modulus - 1.0) <= o.tolerance); ++k) {
+        if (e.stage == "nu") pts.push_back({std::abs(e.micro.alpha - m.alpha), e.micro.alpha, e.result.poisson_ratio});
+    }
+    std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.distance < b.distance; });
+    for (std::size_t k = 1; k < pts.size() && !std::isfinite(slope); ++k)
+        if (pts[k].alpha != pts[0].alpha) slope = (pts[k].nu - pts[0].nu) / (pts[k].alpha - pts[0].alpha);
+    const auto ok = [&](double v, double target) { return std::abs(v / target - 1.0) <= o.tolerance; };
+    for (int k = 0; k < o.max_rescales && !(ok(E, t.youngs_modulus) && ok(nu, t.poisson_ratio)); ++k) {
+        if (!ok(nu, t.poisson_ratio) && std::isfinite(slope) && slope > 0.0)
+            m.alpha = std::clamp(m.alpha + (t.poisson_ratio - nu) / slope, o.alpha_min, o.alpha_max);
         m.contact_modulus *= t.youngs_modulus / E;
         const auto& r = run(m, "E");
         E = r.youngs_modulus, nu = r.poisson_ratio;
@@ -351,11 +389,20 @@ inline void calibrate_strength(const BondedPacking& pk, double density, const Ca
     std::vector<double> xs, ys;
     for (const auto& e : res.evaluations)
         if (e.stage == "strength") xs.push_back(e.micro.bond_strength), ys.push_back(e.result.peak_stress);
+    // The line over every point so far, its root, a verification run; the run joins the fit
+    // and the step repeats while the verified strength is off by more than strength_tolerance
+    // (the scatter of a small sample's peak is a few %, so the line is refitted, not chased).
+    double s = guess;
+    for (int k = 0; k <= o.max_strength_iterations; ++k) {
+        res.strength_line = fit_line(xs, ys);
+        s = (Y - res.strength_line.intercept) / res.strength_line.slope;
+        if (!(s > 0.0) || !std::isfinite(s)) s = guess;
+        res.strength = run(s);
+        res.micro.bond_strength = s;
+        xs.push_back(s), ys.push_back(res.strength);
+        if (std::abs(res.strength / Y - 1.0) <= o.strength_tolerance) break;
+    }
     res.strength_line = fit_line(xs, ys);
-    double s = (Y - res.strength_line.intercept) / res.strength_line.slope;
-    if (!(s > 0.0) || !std::isfinite(s)) s = guess;
-    res.strength = run(s);
-    res.micro.bond_strength = s;
     res.strength_calibrated = true;
 }
 

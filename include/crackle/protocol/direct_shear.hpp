@@ -31,7 +31,7 @@
 #include "crackle/io/progress.hpp"
 #include "crackle/measure/energy.hpp"
 #include "crackle/measure/strain.hpp"
-#include "crackle/protocol/uniaxial_compression.hpp"  // fit_line, StopReason, ElasticWindowBasis
+#include "crackle/protocol/load_test_common.hpp"
 #include "crackle/storage/soa_particles.hpp"
 
 #include <fmt/format.h>

@@ -13,7 +13,7 @@
 //    So the specimen is first built unbonded in its final composition and materials, between
 //    the packing's walls, and cycled to equilibrium (`presettle`); only then are the bonds made,
 //    unloaded, on the settled positions. The bonded specimen is at rest from its first step.
-//    Without walls (keep_walls = false) the walls are then retracted and the specimen relaxes to
+//    Without walls (keep_walls = false) the walls are then removed and the specimen relaxes to
 //    relax_ratio, its bonds taking up the locked-in contact forces (tension of the order of the
 //    packing's wall stress).
 // The model keeps dt = time_step_fraction x critical (recomputed on rebuilds), true masses.
@@ -39,6 +39,7 @@ struct BondingSpec {
     double relax_ratio = 1e-3;  // relax after bonding until the unbalanced-force ratio is below this
     long relax_max_steps = 20000;  // more throws IterationLimitError
     long check_interval = 100;
+    int threads = 1;               // for the settling cycles (the model keeps it)
 };
 
 struct BondingReport {
@@ -108,6 +109,7 @@ inline void validate(const BondingSpec& s) {
     require_positive("bonding relax_ratio", s.relax_ratio);
     if (s.relax_max_steps < 0) throw_invalid("relax_max_steps", static_cast<double>(s.relax_max_steps), "must be >= 0");
     if (s.check_interval < 1) throw_invalid("bonding check_interval", static_cast<double>(s.check_interval), "must be >= 1");
+    if (s.threads < 1) throw_invalid("bonding threads", s.threads, "must be >= 1");
 }
 }  // namespace detail
 
@@ -178,6 +180,7 @@ Packing packing_of(const M& model, double W, double H, std::uint64_t seed = 0) {
 template <class M>
 long settle(M& model, const BondingSpec& s, double* ratio_out, const char* what) {
     model.integrator().damping = damping::Local(s.damping);
+    model.set_threads(s.threads);
     model.use_critical_fraction(s.time_step_fraction);
     double ratio = 0.0;
     const long steps = cycle_until(model, s.relax_ratio, s.relax_max_steps, s.check_interval, &ratio);
@@ -189,12 +192,6 @@ long settle(M& model, const BondingSpec& s, double* ratio_out, const char* what)
     return steps;
 }
 
-// Walls out of reach: moved outwards by `by` (a wall cannot be removed from a model).
-template <class M>
-void retract_walls(M& model, double by) {
-    for (std::size_t k = 0; k < model.walls().size(); ++k) model.wall(k).point -= by * model.wall(k).normal;
-}
-
 inline std::size_t count_unbonded(std::size_t n, const std::vector<IndexPair>& pairs) {
     std::vector<char> has(n, 0);
     for (const auto& [i, j] : pairs) has[i] = has[j] = 1;
@@ -202,14 +199,15 @@ inline std::size_t count_unbonded(std::size_t n, const std::vector<IndexPair>& p
 }
 
 // Bonds a presettled specimen: bond_pairs on its current positions, each made by
-// `make_bond(i, j)`; then, without walls, retracts them and relaxes. Fills `r`.
+// `make_bond(i, j)`; then, without walls, removes them and relaxes. Fills `r`.
 template <class M, class MakeBond>
 void bond_settled(M& model, double W, double H, const BondingSpec& s, MakeBond&& make_bond, BondingReport& r) {
     const auto pairs = bond_pairs(packing_of(model, W, H), s, &r.extra_bonds);
     for (const auto& [i, j] : pairs) make_bond(i, j);
     r.bonds = pairs.size();
     r.unbonded = count_unbonded(model.size(), pairs);
-    if (!s.keep_walls) retract_walls(model, std::max(W, H));
+    if (!s.keep_walls)
+        while (!model.walls().empty()) model.remove_wall(model.walls().size() - 1);
     r.relax_steps = settle(model, s, &r.unbalanced_force_ratio, "bonded specimen");
 }
 

@@ -14,13 +14,15 @@
 // Contacts are frictionless while the radii grow (it densifies: common practice). A frictionless
 // packing near jamming creeps through soft modes for tens of thousands of cycles, though, so
 // once the ratio is below `settle_ratio` friction is switched on (`settle_friction`) and the
-// packing settles in a few hundred more; later settling lowers the locked-in pressure at
-// the cost of time (63 um: 0.02 gives about 9 MPa on the walls, fully frictionless about 4).
+// packing settles in a few hundred more. Settling later lowers the locked-in pressure at the
+// cost of time (63 um: settle_ratio 0.02 takes 4100 cycles and leaves 10 MPa on the walls, 0.01
+// about 9000 and 6 MPa; fully frictionless, 55000 and 3.5 MPa). Smaller boxes are under more
+// pressure (12 um: 35 MPa): their wall layers are looser, so the bulk is denser.
 // The time step is quasi-static: density scaling lets dt be `mass_scaling` x the critical step
-// of the true masses (recomputed on every rebuild), which the final packing does not depend on.
-// The contact stiffness is the one the bonded specimen uses, so after bonding the locked-in
-// contact forces stay balanced. All random draws are our own on std::mt19937_64: a seed gives
-// the same packing with any standard library.
+// of the true masses (recomputed on every rebuild); that saves a third of the cycles, and an
+// equilibrium does not depend on the masses. The contact stiffness is the bonded matrix's.
+// All random draws are our own on std::mt19937_64: a seed gives the same packing with any
+// standard library.
 #include "crackle/boundary/wall.hpp"
 #include "crackle/core/error.hpp"
 #include "crackle/integrate/damping.hpp"
@@ -51,7 +53,7 @@ inline constexpr double max_packing_porosity = 0.40;
 struct PackingSpec {
     double width = 63e-6;       // m, box inside the walls (x); the paper's 63 um sample
     double height = 0.0;        // m; 0: square (= width)
-    double porosity = 0.16;     // target n (PFC's default for dense 2D specimens)
+    double porosity = 0.16;     // target n; random close packing of these discs is about here
     double min_radius = 0.2e-6; // m, after expansion [paper 3.1: 0.1-0.166 um placed, x2]
     double max_radius = 0.332e-6;
     double expansion = 2.0;     // placed radius = final radius / expansion
@@ -86,6 +88,8 @@ struct Packing {
     double unbalanced_force_ratio = 0.0;  // at the end of packing
     long steps = 0;                       // cycles used, all stages
     double wall_stress = 0.0;             // Pa, mean normal stress on the four walls at the end
+    double radius_correction = 1.0;       // final radius / drawn radius: the drawn radii's area
+                                          // differs from the mean's by chance (|.-1| ~ 1/sqrt(N))
 
     std::size_t size() const { return position.size(); }
 };
@@ -329,7 +333,6 @@ inline Packing pack_radius_expansion(const PackingSpec& spec) {
 
     PackingModel model{law::LinearContact(law::ContactMaterial{2.0 * spec.contact_modulus, 0.0, 0.0})};
     model.integrator().damping = damping::Local(spec.damping);
-    model.neighbour_search().skin_fraction = 0.25;
     for (std::size_t i = 0; i < n; ++i) model.add_particle({x[i], r[i], spec.density, 0});
     const double kw = spec.wall_stiffness > 0 ? spec.wall_stiffness : 2.0 * spec.contact_modulus;
     model.add_wall(make_wall<2>("left", {0.0, 0.0}, {1.0, 0.0}, kw));
@@ -378,6 +381,7 @@ inline Packing pack_radius_expansion(const PackingSpec& spec) {
     out.seed = spec.seed;
     out.position = model.particles().position;
     out.radius = model.particles().radius;
+    out.radius_correction = out.radius.empty() ? 1.0 : out.radius[0] / (r[0] * spec.expansion);
     out.phase.assign(n, 0);
     out.unbalanced_force_ratio = ratio;
     out.steps = used;

@@ -18,6 +18,8 @@
 #include "crackle/law/softening_interface.hpp"
 #include "crackle/specimen/bonding.hpp"
 #include "crackle/specimen/fibre_layout.hpp"
+#include "crackle/specimen/packing_io.hpp"
+#include "crackle/io/svg.hpp"
 
 #include <fmt/format.h>
 
@@ -80,6 +82,21 @@ struct Rve {
     std::size_t edge_crossings = 0;    // settled centres on the other side of a fibre edge
 };
 
+// An empty RVE composition with the materials by phase: contacts per particle phase, parallel
+// bonds matrix-matrix and fibre-fibre, the interface fibre-matrix (and fibre-fibre across fibres).
+inline RveModel make_rve_model(const RveMaterials& mat = {}) {
+    law::LinearContact contact;
+    contact.set_material(matrix_phase, mat.matrix.contact());
+    contact.set_material(fibre_phase, mat.fibre.contact());
+    law::ParallelBond bond;
+    bond.set_material(matrix_phase, matrix_phase, mat.matrix.bond());
+    bond.set_material(fibre_phase, fibre_phase, mat.fibre.bond());
+    law::SofteningInterface iface;
+    iface.set_material(matrix_phase, fibre_phase, mat.interface);
+    iface.set_material(fibre_phase, fibre_phase, mat.interface);
+    return RveModel(contact, bond, iface);
+}
+
 // Fibre of each particle by its centre (exact), -1 for matrix.
 inline std::vector<int> fibre_index_of(const FibreLayout& layout, const Packing& p) {
     std::vector<int> f(p.size());
@@ -94,8 +111,71 @@ inline std::vector<int> assign_phases(Packing& p, const FibreLayout& layout) {
     return f;
 }
 
+// Fibre outlines for the pictures (io::write_svg, write_damage_map).
+inline std::vector<io::FibreOutline> fibre_outlines(const FibreLayout& layout) {
+    std::vector<io::FibreOutline> out;
+    for (const auto& f : layout.fibres) out.push_back({f.centre, f.radius});
+    return out;
+}
+
+// Outlines moved with their fibres: each by the mean displacement of its particles since the
+// packing (fibres hardly deform; drawn at rest they drift away from their particles under load).
+inline std::vector<io::FibreOutline> current_fibre_outlines(const Rve& rve) {
+    auto out = fibre_outlines(rve.layout);
+    std::vector<Vec<2>> shift(out.size(), Vec<2>::Zero());
+    std::vector<int> n(out.size(), 0);
+    const auto& x = rve.model.particles().position;
+    for (std::size_t i = 0; i < rve.fibre_of.size() && i < x.size(); ++i)
+        if (const int f = rve.fibre_of[i]; f >= 0) shift[f] += x[i] - rve.packing.position[i], ++n[f];
+    for (std::size_t f = 0; f < out.size(); ++f)
+        if (n[f] > 0) out[f].centre += shift[f] / n[f];
+    return out;
+}
+
+// Reads a file of write_fibres_csv (header x_m,y_m,radius_m; one fibre a row) as a layout of
+// the given box. Errors name the file and line (PackingFileError).
+inline FibreLayout read_fibres_csv(const std::filesystem::path& path, double box, bool periodic = false) {
+    require_positive("fibre layout box", box);
+    const std::string text = io::read_text_file(path);
+    const std::string src = path.string();
+    FibreLayout l;
+    l.box = box;
+    l.periodic = periodic;
+    std::size_t pos = 0, line_no = 0;
+    bool header = false;
+    while (pos < text.size()) {
+        std::size_t end = text.find('\n', pos);
+        if (end == std::string::npos) end = text.size();
+        const std::string_view line = detail::trim(std::string_view(text).substr(pos, end - pos));
+        pos = end + 1;
+        ++line_no;
+        if (line.empty() || line.front() == '#') continue;
+        if (!header) {
+            if (line != "x_m,y_m,radius_m")
+                throw PackingFileError(src, line_no, fmt::format("expected the header 'x_m,y_m,radius_m', got '{}'", line));
+            header = true;
+            continue;
+        }
+        double v[3];
+        std::size_t start = 0, k = 0;
+        for (std::size_t c = 0; c <= line.size(); ++c)
+            if (c == line.size() || line[c] == ',') {
+                if (k < 3 && !(detail::parse_double(line.substr(start, c - start), v[k]) && std::isfinite(v[k])))
+                    throw PackingFileError(src, line_no, fmt::format("field {} is not a finite number", k + 1));
+                ++k, start = c + 1;
+            }
+        if (k != 3) throw PackingFileError(src, line_no, fmt::format("expected 3 fields (x_m,y_m,radius_m), got {}", k));
+        if (!(v[2] > 0.0)) throw PackingFileError(src, line_no, fmt::format("radius_m must be > 0, got {}", v[2]));
+        l.fibres.push_back({Vec<2>(v[0], v[1]), v[2]});
+    }
+    if (!header) throw PackingFileError(src, line_no, "no header 'x_m,y_m,radius_m'");
+    l.min_gap_found = min_surface_gap(l);
+    return l;
+}
+
 // Builds the bonded RVE from a layout and a packing of the same box (phases are overwritten).
 inline Rve assemble_rve(FibreLayout layout, Packing packing, const RveMaterials& mat = {}, const BondingSpec& bs = {}) {
+    detail::validate(bs);
     const double tol = 1e-9 * layout.box;
     if (std::abs(packing.width - layout.box) > tol || std::abs(packing.height - layout.box) > tol)
         throw InvalidArgument(fmt::format("RVE: packing box {} x {} m differs from the fibre layout's box {} m",
@@ -107,16 +187,7 @@ inline Rve assemble_rve(FibreLayout layout, Packing packing, const RveMaterials&
     require_positive("fibre density", mat.fibre.density);
     Rve rve;
     rve.fibre_of = assign_phases(packing, layout);
-    law::LinearContact contact;
-    contact.set_material(matrix_phase, mat.matrix.contact());
-    contact.set_material(fibre_phase, mat.fibre.contact());
-    law::ParallelBond bond;
-    bond.set_material(matrix_phase, matrix_phase, mat.matrix.bond());
-    bond.set_material(fibre_phase, fibre_phase, mat.fibre.bond());
-    law::SofteningInterface iface;
-    iface.set_material(matrix_phase, fibre_phase, mat.interface);
-    iface.set_material(fibre_phase, fibre_phase, mat.interface);
-    rve.model = RveModel(contact, bond, iface);
+    rve.model = make_rve_model(mat);
 
     add_packing(rve.model, packing,
                 [&](std::uint16_t ph) { return ph == fibre_phase ? mat.fibre.density : mat.matrix.density; },

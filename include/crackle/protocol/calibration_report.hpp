@@ -1,0 +1,202 @@
+#pragma once
+// Outputs of a calibration (protocol/calibration.hpp):
+//  - table3.csv / table3.md: the paper's Table 3 form (target, the paper's DEM, crackle, errors);
+//  - parameters.json: the calibrated micro-parameters, flat, read by the RVE examples. Keys:
+//      alpha                    kn/ks of particles and bonds (Eq 24)
+//      contact_modulus_Pa       E_c: particle kn = 2 E_c t, bond effective modulus E_c
+//      particle_kn_N_m, particle_ks_N_m   per particle (springs in series at a contact)
+//      bond_effective_modulus_Pa, bond_stiffness_ratio, bond_radius_multiplier
+//      bond_tensile_strength_Pa, bond_shear_strength_Pa   (null when not calibrated)
+//      friction, density_kg_m3, E_Pa, nu, G_Pa, strength_Pa (what the parameters gave)
+//  - evaluations.csv: every test the calibration ran (stage, parameters, results);
+//  - fig6a_*.svg / fig6b_*.svg: E and nu against alpha and against kn (= E_c), from the
+//    evaluations; fig7_strength.svg: peak strength against bond strength with the fitted line.
+#include "crackle/io/file.hpp"
+#include "crackle/io/json.hpp"
+#include "crackle/io/plot.hpp"
+#include "crackle/io/png.hpp"
+#include "crackle/protocol/calibration.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace crackle::protocol {
+
+// Signed relative error in %, NaN when either is missing.
+inline double error_percent(double value, double target) { return 100.0 * (value / target - 1.0); }
+
+struct Table3Row {
+    std::string name, unit;
+    double scale, target, paper, crackle;
+};
+
+inline std::vector<Table3Row> table3_rows(const CalibrationResult& r) {
+    const auto& t = r.targets;
+    std::vector<Table3Row> rows{{"E", "GPa", 1e-9, t.youngs_modulus, t.paper_E, r.E},
+                                {"nu", "", 1.0, t.poisson_ratio, t.paper_nu, r.nu}};
+    if (std::isfinite(t.shear_modulus)) rows.push_back({"G", "GPa", 1e-9, t.shear_modulus, t.paper_G, r.G});
+    else rows.push_back({"G", "GPa", 1e-9, NAN, NAN, r.G});
+    if (r.strength_calibrated) rows.push_back({"Y_c", "MPa", 1e-6, t.strength, NAN, r.strength});
+    return rows;
+}
+
+inline void write_table3(const CalibrationResult& r, const std::filesystem::path& dir, const std::string& material) {
+    const auto rows = table3_rows(r);
+    std::string csv = "quantity,unit,target,paper_dem,paper_error_percent,crackle,crackle_error_percent\n";
+    for (const auto& q : rows)
+        csv += fmt::format("{},{},{},{},{:.3f},{},{:.3f}\n", q.name, q.unit, q.target * q.scale, q.paper * q.scale,
+                           std::abs(error_percent(q.paper, q.target)), q.crackle * q.scale,
+                           std::abs(error_percent(q.crackle, q.target)));
+    io::write_file_atomically(dir / "table3.csv", csv);
+    std::string md = fmt::format("| {} | Target (Eqs 22-23 / Table 1) | Paper DEM | Paper error (%) | crackle | "
+                                 "crackle error (%) |\n|---|---|---|---|---|---|\n", material);
+    for (const auto& q : rows) {
+        const auto num = [&](double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v * q.scale) : std::string("-"); };
+        const auto err = [&](double v) {
+            return std::isfinite(v) && std::isfinite(q.target) ? fmt::format("{:.2f}", std::abs(error_percent(v, q.target)))
+                                                                : std::string("-");
+        };
+        md += fmt::format("| {}{} | {} | {} | {} | {} | {} |\n", q.name, q.unit.empty() ? "" : " (" + q.unit + ")",
+                          num(q.target), num(q.paper), err(q.paper), num(q.crackle), err(q.crackle));
+    }
+    md += fmt::format("\nalpha = kn/ks = {:.4g}, kn = E_c = {:.4g} GPa (particle kn = 2 E_c t = {:.4g} N/m), bond "
+                      "strength = {}\n", r.micro.alpha, r.micro.contact_modulus * 1e-9, r.micro.particle_kn(),
+                      r.strength_calibrated ? fmt::format("{:.4g} MPa", r.micro.bond_strength * 1e-6)
+                                            : std::string("not calibrated"));
+    io::write_file_atomically(dir / "table3.md", md);
+}
+
+inline void write_parameters(const CalibrationResult& r, double density, const std::filesystem::path& path) {
+    const auto& m = r.micro;
+    io::JsonSummary j;
+    j.set("alpha", m.alpha)
+        .set("contact_modulus_Pa", m.contact_modulus)
+        .set("particle_kn_N_m", m.particle_kn())
+        .set("particle_ks_N_m", m.particle_kn() / m.alpha)
+        .set("bond_effective_modulus_Pa", m.contact_modulus)
+        .set("bond_stiffness_ratio", m.alpha)
+        .set("bond_radius_multiplier", m.radius_multiplier)
+        .set("bond_tensile_strength_Pa", r.strength_calibrated ? m.bond_strength : NAN)
+        .set("bond_shear_strength_Pa", r.strength_calibrated ? m.bond_strength : NAN)
+        .set("friction", m.friction)
+        .set("density_kg_m3", density)
+        .set("E_Pa", r.E)
+        .set("nu", r.nu)
+        .set("G_Pa", r.G)
+        .set("strength_Pa", r.strength);
+    j.write(path);
+}
+
+inline void write_summary(const CalibrationResult& r, const std::filesystem::path& path) {
+    const auto& t = r.targets;
+    io::JsonSummary j;
+    j.set("E_Pa", r.E)
+        .set("nu", r.nu)
+        .set("G_Pa", r.G)
+        .set("strength_Pa", r.strength)
+        .set("E_error", r.E / t.youngs_modulus - 1.0)
+        .set("nu_error", r.nu / t.poisson_ratio - 1.0)
+        .set("G_error", r.G / t.shear_modulus - 1.0)
+        .set("strength_error", r.strength / t.strength - 1.0)
+        .set("alpha", r.micro.alpha)
+        .set("kn", r.micro.contact_modulus)
+        .set("bond_strength_Pa", r.strength_calibrated ? r.micro.bond_strength : NAN)
+        .set("cohesion_Pa", r.cohesion)
+        .set("strength_line_slope", r.strength_line.slope)
+        .set("strength_line_intercept_Pa", r.strength_line.intercept)
+        .set("evaluations", r.evaluations.size())
+        .set("all_quasi_static", r.all_quasi_static ? 1 : 0)
+        .set("particles", r.particles)
+        .set("bonds", r.bonds)
+        .set("wall_s", r.wall_seconds);
+    j.write(path);
+}
+
+inline void write_evaluations(const CalibrationResult& r, const std::filesystem::path& path) {
+    std::string csv = "stage,alpha,kn_Pa,bond_strength_Pa,E_Pa,nu,peak_stress_Pa,max_energy_ratio,quasi_static,steps,wall_s\n";
+    for (const auto& e : r.evaluations)
+        csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{:.3f}\n", e.stage, e.micro.alpha, e.micro.contact_modulus,
+                           e.micro.bond_strength, e.result.youngs_modulus, e.result.poisson_ratio, e.result.peak_stress,
+                           e.result.max_energy_ratio, e.result.quasi_static ? 1 : 0, e.result.steps,
+                           e.result.wall_seconds);
+    io::write_file_atomically(path, csv);
+}
+
+namespace detail {
+inline void plot_to(io::LinePlot& p, const std::filesystem::path& svg) {
+    p.write(svg);
+    auto png = svg;
+    png.replace_extension(".png");
+    io::svg_to_png(svg, png);
+}
+// Points of the evaluations of `stage`s sorted by x.
+template <class X, class Y>
+void points(const CalibrationResult& r, std::initializer_list<const char*> stages, X x, Y y, std::vector<double>& xs,
+            std::vector<double>& ys) {
+    std::vector<std::pair<double, double>> v;
+    for (const auto& e : r.evaluations)
+        for (const char* s : stages)
+            if (e.stage == s) v.emplace_back(x(e), y(e));
+    std::sort(v.begin(), v.end());
+    for (const auto& [a, b] : v) xs.push_back(a), ys.push_back(b);
+}
+}  // namespace detail
+
+inline void write_calibration_plots(const CalibrationResult& r, const std::filesystem::path& dir) {
+    const io::SeriesStyle dots{.line_width = 1.2, .markers = true, .marker_radius = 4.0};
+    const auto alpha = [](const Evaluation& e) { return e.micro.alpha; };
+    const auto kn = [](const Evaluation& e) { return e.micro.contact_modulus * 1e-9; };
+    const auto E = [](const Evaluation& e) { return e.result.youngs_modulus * 1e-9; };
+    const auto nu = [](const Evaluation& e) { return e.result.poisson_ratio; };
+    const double kn0 = r.evaluations.empty() ? 0.0 : r.evaluations.front().micro.contact_modulus;
+    for (const bool vs_alpha : {true, false}) {
+        for (const bool of_E : {true, false}) {
+            std::vector<double> xs, ys, tx, ty;
+            if (vs_alpha) detail::points(r, {"nu"}, alpha, of_E ? E : nu, xs, ys);
+            else {
+                // Fig 6b: at the calibrated alpha, all E_c tried (the nu search's last point included).
+                for (const auto& e : r.evaluations)
+                    if ((e.stage == "E" || (e.stage == "nu" && e.micro.alpha == r.micro.alpha)) && e.micro.alpha == r.micro.alpha)
+                        xs.push_back(kn(e)), ys.push_back(of_E ? E(e) : nu(e));
+            }
+            if (xs.empty()) continue;
+            const double target = of_E ? r.targets.youngs_modulus * 1e-9 : r.targets.poisson_ratio;
+            tx = {*std::min_element(xs.begin(), xs.end()), *std::max_element(xs.begin(), xs.end())};
+            if (tx[0] == tx[1]) tx[0] *= 0.9, tx[1] *= 1.1;
+            ty = {target, target};
+            io::LinePlot p;
+            p.title(vs_alpha ? fmt::format("Fig 6a: {} against alpha (kn = {:.3g} GPa)", of_E ? "E" : "nu", kn0 * 1e-9)
+                             : fmt::format("Fig 6b: {} against kn (alpha = {:.3g})", of_E ? "E" : "nu", r.micro.alpha))
+                .xlabel(vs_alpha ? "alpha = kn/ks" : "kn = E_c (GPa)")
+                .ylabel(of_E ? "E (GPa)" : "nu")
+                .add_series("DEM evaluations", xs, ys, dots)
+                .add_series("target", tx, ty, {.colour = "#000000", .line_width = 1.2, .dash = "6 4"});
+            detail::plot_to(p, dir / fmt::format("fig6{}_{}.svg", vs_alpha ? "a" : "b", of_E ? "E" : "nu"));
+        }
+    }
+    if (!r.strength_calibrated) return;
+    std::vector<double> xs, ys;
+    detail::points(r, {"strength"}, [](const Evaluation& e) { return e.micro.bond_strength * 1e-6; },
+                   [](const Evaluation& e) { return e.result.peak_stress * 1e-6; }, xs, ys);
+    const double x0 = 0.0, x1 = 1.2 * *std::max_element(xs.begin(), xs.end());
+    const std::vector<double> lx{x0, x1}, ly{(r.strength_line.intercept + r.strength_line.slope * x0 * 1e6) * 1e-6,
+                                               (r.strength_line.intercept + r.strength_line.slope * x1 * 1e6) * 1e-6};
+    const std::vector<double> yt{r.targets.strength * 1e-6, r.targets.strength * 1e-6}, yc{r.cohesion * 1e-6, r.cohesion * 1e-6};
+    io::LinePlot p;
+    p.title("Fig 7: macro compressive strength against bond strength")
+        .xlabel("bond strength (MPa), tensile = shear")
+        .ylabel("peak stress (MPa)")
+        .add_series("DEM", xs, ys, dots)
+        .add_series(fmt::format("fit: {:.3g} x + {:.3g} MPa", r.strength_line.slope, r.strength_line.intercept * 1e-6), lx, ly,
+                    {.line_width = 1.2, .dash = "4 3"})
+        .add_series("Y_mc (target)", lx, yt, {.colour = "#000000", .line_width = 1.2, .dash = "6 4"})
+        .add_series("cohesion c (Eq 25)", lx, yc, {.colour = "#777777", .line_width = 1.2, .dash = "2 3"});
+    detail::plot_to(p, dir / "fig7_strength.svg");
+}
+
+}  // namespace crackle::protocol

@@ -1,0 +1,135 @@
+// Calibration (protocol/calibration.hpp, numeric/root_finding.hpp): the root finder on
+// analytic functions (convergence, bracket search, its iteration limit and errors); the
+// paper's Fig 6 trends on a small random packing (nu rises and E falls with alpha; E grows in
+// proportion to kn while nu stays put); the elastic calibration converges to its tolerance.
+#include "test_support.hpp"
+
+#include "crackle/numeric/root_finding.hpp"
+#include "crackle/protocol/calibration.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+using namespace crackle;
+using crackle::test::rel_diff;
+
+TEST_CASE("root finder: Brent converges on analytic functions") {
+    SUBCASE("x^2 - 2 on [1, 2]") {
+        const auto r = numeric::find_root([](double x) { return x * x - 2.0; }, 1.0, 2.0, {.f_tolerance = 1e-13});
+        CHECK(r.root == doctest::Approx(std::sqrt(2.0)).epsilon(1e-12));
+        CHECK(std::abs(r.f) <= 1e-13);
+        CHECK(r.evaluations <= 10);
+        CHECK(r.history.size() == static_cast<std::size_t>(r.evaluations));
+    }
+    SUBCASE("cos x - x to an x tolerance") {
+        const auto r = numeric::find_root([](double x) { return std::cos(x) - x; }, 0.0, 1.0, {.x_tolerance = 1e-10});
+        CHECK(r.root == doctest::Approx(0.7390851332151607).epsilon(1e-9));
+        CHECK(r.bracket_hi - r.bracket_lo <= 1e-10);
+    }
+    SUBCASE("a step function: bisection safeguards the interpolation") {
+        const auto r = numeric::find_root([](double x) { return x < 0.3 ? -1.0 : 1.0; }, 0.0, 1.0, {.x_tolerance = 1e-6});
+        CHECK(r.bracket_lo <= 0.3);
+        CHECK(r.bracket_hi >= 0.3);
+        CHECK(r.bracket_hi - r.bracket_lo <= 1e-6);
+        CHECK(r.evaluations < 40);
+    }
+    SUBCASE("outward bracket search for a monotone function") {
+        const auto r = numeric::find_root_expanding([](double x) { return std::atan(x - 20.0); }, 1.0, 2.0, 0.1, 100.0,
+                                                    {.f_tolerance = 1e-10});
+        CHECK(r.root == doctest::Approx(20.0).epsilon(1e-9));
+        const auto d = numeric::find_root_expanding([](double x) { return std::log(x / 0.3); }, 1.0, 2.0, 0.01, 100.0,
+                                                    {.f_tolerance = 1e-10});
+        CHECK(d.root == doctest::Approx(0.3).epsilon(1e-9));
+    }
+}
+
+TEST_CASE("root finder: iteration limit and errors") {
+    const auto f = [](double x) { return x * x * x - x - 1.0; };
+    CHECK_THROWS_WITH_AS(numeric::find_root(f, 1.0, 2.0, {.f_tolerance = 1e-15, .max_evaluations = 4}),
+                         doctest::Contains("max_evaluations = 4"), IterationLimitError);
+    CHECK_THROWS_WITH_AS(numeric::find_root(f, 2.0, 3.0, {.f_tolerance = 1e-9}), doctest::Contains("same sign"),
+                         InvalidArgument);
+    CHECK_THROWS_WITH_AS(numeric::find_root(f, 1.0, 2.0, {}), doctest::Contains("f_tolerance or x_tolerance"),
+                         InvalidArgument);
+    // The target out of reach: f stays positive on the whole allowed range.
+    CHECK_THROWS_WITH_AS(numeric::find_root_expanding([](double x) { return 1.0 / (1.0 + x); }, 1.0, 2.0, 0.5, 10.0,
+                                                      {.f_tolerance = 1e-6}),
+                         doctest::Contains("out of reach"), InvalidArgument);
+    CHECK_THROWS_AS(numeric::find_root([](double) { return NAN; }, 0.0, 1.0, {.f_tolerance = 1e-6}), InvalidArgument);
+}
+
+namespace {
+
+// A 10 um radius-expansion sample (about 370 discs), made once.
+const protocol::BondedPacking& small_sample() {
+    static const protocol::BondedPacking bp = [] {
+        specimen::PackingSpec spec;
+        spec.width = 10e-6;
+        spec.seed = 3;
+        spec.contact_modulus = 3e9;
+        spec.density = 1200.0;
+        protocol::CalibrationOptions o;
+        o.progress = false;
+        return protocol::release_packing(specimen::pack_radius_expansion(spec), 3e9, 1200.0, o);
+    }();
+    return bp;
+}
+
+// Loaded at 1e4/s (the calibration default is 3e3/s): on this sample E and nu move by about 0.1 %
+// and KE/SE stays below 1e-4, at a third of the steps.
+protocol::CalibrationOptions quiet() {
+    protocol::CalibrationOptions o;
+    o.progress = false;
+    o.elastic.strain_rate = 1e4;
+    return o;
+}
+
+}  // namespace
+
+TEST_CASE("calibration: the paper's Fig 6 trends on a small random packing") {
+    const auto& bp = small_sample();
+    const auto o = quiet();
+    auto run = [&](double alpha, double kn) {
+        protocol::MicroParameters m;
+        m.alpha = alpha;
+        m.contact_modulus = kn;
+        return protocol::compression_test(bp, m, 1200.0, o.elastic, o, "fig6");
+    };
+    const auto a1 = run(1.5, 3e9), a2 = run(3.0, 3e9), a3 = run(6.0, 3e9);
+    MESSAGE("alpha 1.5/3/6: E " << a1.youngs_modulus << " " << a2.youngs_modulus << " " << a3.youngs_modulus << ", nu "
+                                << a1.poisson_ratio << " " << a2.poisson_ratio << " " << a3.poisson_ratio);
+    // Fig 6a: nu rises and E falls with alpha.
+    CHECK(a1.poisson_ratio < a2.poisson_ratio);
+    CHECK(a2.poisson_ratio < a3.poisson_ratio);
+    CHECK(a1.youngs_modulus > a2.youngs_modulus);
+    CHECK(a2.youngs_modulus > a3.youngs_modulus);
+    for (const auto* r : {&a1, &a2, &a3}) CHECK(r->quasi_static);
+    // Fig 6b: E in proportion to kn at fixed alpha, nu unchanged.
+    const auto b = run(3.0, 6e9);
+    MESSAGE("kn x2: E ratio " << b.youngs_modulus / a2.youngs_modulus << ", nu " << b.poisson_ratio);
+    CHECK(rel_diff(b.youngs_modulus / a2.youngs_modulus, 2.0) < 0.01);
+    CHECK(std::abs(b.poisson_ratio - a2.poisson_ratio) < 0.005);
+}
+
+TEST_CASE("calibration: alpha and kn converge to the targets within the tolerance") {
+    const auto& bp = small_sample();
+    auto o = quiet();
+    o.targets = protocol::matrix_targets();
+    o.tolerance = 0.005;
+    protocol::CalibrationResult r;
+    protocol::calibrate_elastic(bp, 1200.0, o, r);
+    MESSAGE("alpha " << r.micro.alpha << ", kn " << r.micro.contact_modulus << ": E " << r.E << ", nu " << r.nu << " after "
+                     << r.evaluations.size() << " tests");
+    CHECK(rel_diff(r.nu, 0.259) <= 0.005 + 1e-9);
+    CHECK(rel_diff(r.E, 3.12e9) <= 0.005 + 1e-9);
+    CHECK(r.evaluations.size() <= 10);
+    CHECK(r.all_quasi_static);
+    // The nu search moved alpha; the E step moved only kn.
+    std::size_t nu_stage = 0;
+    for (const auto& e : r.evaluations) {
+        if (e.stage == "nu") ++nu_stage;
+        else CHECK(e.micro.alpha == r.micro.alpha);
+    }
+    CHECK(nu_stage >= 2);
+}

@@ -1,0 +1,85 @@
+// Regression of the whole calibration (protocol/calibration.hpp) on a small seeded sample:
+// elastic targets met to the tolerance, G predicted, the strength calibrated against bond
+// strength, and the calibrated parameters pinned. The numbers are deterministic for a given
+// binary and any thread count (checked: two threads give the same bits); another compiler or
+// library may change the rounding slightly, and the pins allow 2-3 % for that. A change that
+// alters the packing's contact network gives a different sample altogether: 370-disc samples of other seeds calibrate to alpha
+// anywhere in 2.4-3.3, so a failure here after such a change means re-pinning, not a bug.
+#include "test_support.hpp"
+
+#include "crackle/io/json.hpp"
+#include "crackle/protocol/calibration.hpp"
+#include "crackle/protocol/calibration_report.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+using namespace crackle;
+using crackle::test::rel_diff;
+
+TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parameters") {
+    specimen::PackingSpec spec;
+    spec.width = 10e-6;
+    spec.seed = 3;
+    spec.contact_modulus = 3.12e9;
+    spec.density = 1200.0;
+    const auto pk = specimen::pack_radius_expansion(spec);
+    protocol::CalibrationOptions o;
+    o.progress = false;
+    o.elastic.strain_rate = o.shear.strain_rate = 1e4;
+    o.strength.strain_rate = 3e4;
+    const auto r = protocol::calibrate(pk, 1200.0, o);
+    MESSAGE("alpha " << r.micro.alpha << ", kn " << r.micro.contact_modulus << ", bond strength " << r.micro.bond_strength
+                     << ": E " << r.E << ", nu " << r.nu << ", G " << r.G << ", strength " << r.strength << " ("
+                     << r.evaluations.size() << " tests, " << r.wall_seconds << " s)");
+    CHECK(rel_diff(r.E, 3.12e9) <= 0.005 + 1e-9);
+    CHECK(rel_diff(r.nu, 0.259) <= 0.005 + 1e-9);
+    CHECK(r.strength_calibrated);
+    CHECK(rel_diff(r.strength, 120e6) <= 0.05);  // scatter of a 370-disc sample's peak
+    CHECK(r.cohesion == doctest::Approx(39.7e6).epsilon(2e-3));
+    CHECK(r.strength_line.slope > 0.0);  // Fig 7: strength rises with bond strength
+    CHECK(r.all_quasi_static);
+    // G of an isotropic solid would be E / 2(1 + nu) = 1.239 GPa; a 370-disc sample is
+    // anisotropic by tens of % (this one: G about 19 % above).
+    CHECK(rel_diff(r.G, 3.12e9 / (2.0 * 1.259)) < 0.3);
+    // Pins (this binary: see the header).
+    CHECK(rel_diff(r.micro.alpha, 2.44976) < 0.02);
+    CHECK(rel_diff(r.micro.contact_modulus, 2.48399e9) < 0.02);
+    CHECK(rel_diff(r.micro.bond_strength, 84.4919e6) < 0.03);
+
+    const char* env = std::getenv("CRACKLE_TEST_OUT");
+    const std::filesystem::path dir = std::filesystem::path(env ? env : "test_out") / "calibration_regression";
+    std::filesystem::create_directories(dir);
+    protocol::write_table3(r, dir, "matrix");
+    protocol::write_parameters(r, 1200.0, dir / "parameters.json");
+    protocol::write_summary(r, dir / "summary.json");
+    const auto p = io::read_flat_json(dir / "parameters.json");
+    for (const char* key : {"alpha", "contact_modulus_Pa", "particle_kn_N_m", "particle_ks_N_m", "bond_effective_modulus_Pa",
+                            "bond_stiffness_ratio", "bond_tensile_strength_Pa", "bond_shear_strength_Pa", "friction",
+                            "density_kg_m3"}) {
+        CAPTURE(key);
+        CHECK(p.count(key) == 1);
+    }
+    CHECK(p.at("alpha") == r.micro.alpha);
+    const auto s = io::read_flat_json(dir / "summary.json");
+    for (const char* key : {"E_Pa", "nu", "G_Pa", "strength_Pa", "E_error", "nu_error", "G_error", "strength_error", "alpha",
+                            "kn", "bond_strength_Pa", "wall_s"}) {
+        CAPTURE(key);
+        CHECK(s.count(key) == 1);
+    }
+    CHECK(std::filesystem::exists(dir / "table3.md"));
+
+    // Two threads: the same numbers to the bit (one elastic test; the packing has its own tests).
+    protocol::MicroParameters m = r.micro;
+    auto one = o, two = o;
+    one.threads = 1, two.threads = 2;
+    one.elastic.target_strain = two.elastic.target_strain = 5e-4;
+    const auto bp = protocol::release_packing(pk, 3.12e9, 1200.0, o);
+    const auto a1 = protocol::compression_test(bp, m, 1200.0, one.elastic, one, "threads1");
+    const auto a2 = protocol::compression_test(bp, m, 1200.0, two.elastic, two, "threads2");
+    CHECK(a1.youngs_modulus == a2.youngs_modulus);
+    CHECK(a1.poisson_ratio == a2.poisson_ratio);
+}

@@ -1,0 +1,172 @@
+// Fibre RVE assembly (paper 4.1): phases exactly by geometry, the law of every pair by its
+// phases, the paper's interface material, an RVE at rest and undamaged after assembly,
+// reproducibility per seed, reuse of a packing, and bad input.
+#include "crackle/measure/energy.hpp"
+#include "crackle/specimen/rve.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+using namespace crackle;
+using namespace crackle::specimen;
+
+namespace {
+
+// A 15 um wall-bounded RVE at V_f 0.4 (two or three fibres): about 0.5 s to build.
+RveSpec small(std::uint64_t seed = 1) {
+    RveSpec s;
+    s.box = 15e-6;
+    s.volume_fraction = 0.4;
+    s.seed = seed;
+    return s;
+}
+
+const Rve& rve1() {
+    static const Rve r = make_rve(small(1));
+    return r;
+}
+
+template <class F>
+std::string message_of(F&& f) {
+    try {
+        f();
+    } catch (const std::exception& e) {
+        return e.what();
+    }
+    return "(nothing thrown)";
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST_CASE("rve: a particle is fibre exactly when its centre lies in a fibre") {
+    const Rve& r = rve1();
+    const auto& p = r.packing;
+    REQUIRE(r.layout.fibres.size() >= 2);
+    CHECK_FALSE(r.layout.periodic);
+    std::size_t fibre = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        // Written out here rather than through fibre_containing: distance to every centre.
+        int inside = -1;
+        for (std::size_t f = 0; f < r.layout.fibres.size(); ++f) {
+            const auto& fb = r.layout.fibres[f];
+            if ((p.position[i] - fb.centre).squaredNorm() <= fb.radius * fb.radius) inside = static_cast<int>(f);
+        }
+        CHECK(r.fibre_of[i] == inside);
+        CHECK(p.phase[i] == (inside >= 0 ? fibre_phase : matrix_phase));
+        CHECK(r.model.particles().phase[i] == p.phase[i]);
+        fibre += inside >= 0;
+    }
+    CHECK(r.counts.fibre_particles == fibre);
+    CHECK(r.counts.matrix_particles == p.size() - fibre);
+    // Fibre particles cover about V_f of the particle area (edges are cut by centres).
+    CHECK(std::abs(r.counts.particle_fibre_fraction - 0.4) < 0.03);
+}
+
+TEST_CASE("rve: each pair gets the law of its phases") {
+    const Rve& r = rve1();
+    const auto& pb = r.model.pair_set<law::ParallelBond>();
+    const auto& in = r.model.pair_set<law::SofteningInterface>();
+    std::size_t matrix = 0, fibre = 0;
+    for (std::size_t k = 0; k < pb.size(); ++k) {
+        const int fi = r.fibre_of[pb.first[k]], fj = r.fibre_of[pb.second[k]];
+        CHECK(fi == fj);  // never across a fibre edge, never between two fibres
+        (fi < 0 ? matrix : fibre) += 1;
+        // Stiffness by phase: k̄n A = E* 2 R̄ / (r_i + r_j) with the phase's E*.
+        const double ri = r.packing.radius[pb.first[k]], rj = r.packing.radius[pb.second[k]];
+        const double E = fi < 0 ? 4e9 : 70e9;
+        CHECK(pb.params[k].kn_area == doctest::Approx(E * 2.0 * std::min(ri, rj) / (ri + rj)).epsilon(1e-12));
+    }
+    CHECK(matrix == r.counts.matrix_bonds);
+    CHECK(fibre == r.counts.fibre_bonds);
+    REQUIRE(in.size() == r.counts.interface_pairs);
+    CHECK(in.size() > 50);
+    for (std::size_t k = 0; k < in.size(); ++k) {
+        const int fi = r.fibre_of[in.first[k]], fj = r.fibre_of[in.second[k]];
+        CHECK(fi != fj);
+        CHECK((fi >= 0 || fj >= 0));
+    }
+    CHECK(r.bonding.bonds == pb.size() + in.size());
+    CHECK(r.bonding.unbonded == 0);
+}
+
+TEST_CASE("rve: the interface is the paper's: fibre stiffness, matrix cohesion 39.7 MPa") {
+    const auto m = interface_material();
+    CHECK(m.tensile_strength == doctest::Approx(39.7e6).epsilon(1e-3));
+    CHECK(m.shear_strength == m.tensile_strength);
+    CHECK(m.effective_modulus == fibre_material().bond_modulus);
+    CHECK(m.stiffness_ratio == 2.5);
+    const Rve& r = rve1();
+    const auto& in = r.model.pair_set<law::SofteningInterface>();
+    const auto& p = in.params[0];
+    CHECK(p.tensile_force == doctest::Approx(m.tensile_strength * p.area).epsilon(1e-12));
+}
+
+TEST_CASE("rve: at rest and undamaged after assembly") {
+    const Rve& r = rve1();
+    CHECK(r.bonding.unbalanced_force_ratio < 1e-3);
+    CHECK(r.model.events().size() == 0);
+    Rve copy = r;
+    copy.model.run(500);
+    CHECK(copy.model.events().size() == 0);
+    CHECK(measure::unbalanced_force_ratio(copy.model) < 2e-3);
+    // Presettling moves particles by a fraction of a radius, nothing more.
+    CHECK(r.settle_displacement < 0.5 * 0.2e-6);
+}
+
+TEST_CASE("rve: fibre outlines move with their particles") {
+    Rve r = rve1();
+    const Vec<2> shift(1e-7, -2e-7);
+    for (auto& x : r.model.particles().position) x += shift;
+    const auto moved = current_fibre_outlines(r), rest = fibre_outlines(r.layout);
+    REQUIRE(moved.size() == r.layout.fibres.size());
+    for (std::size_t f = 0; f < moved.size(); ++f) {
+        CHECK((moved[f].centre - rest[f].centre - shift).norm() < 0.3 * r.settle_displacement + 1e-12);
+        CHECK(moved[f].radius == rest[f].radius);
+    }
+}
+
+TEST_CASE("rve: RVE #k is reproducible from k, and reuses a packing exactly") {
+    const Rve& a = rve1();
+    const Rve b = make_rve(small(1));
+    REQUIRE(b.packing.size() == a.packing.size());
+    CHECK(b.counts.interface_pairs == a.counts.interface_pairs);
+    CHECK(b.layout.fibres[0].centre == a.layout.fibres[0].centre);
+    bool same = true;
+    for (std::size_t i = 0; i < a.packing.size(); ++i)
+        same = same && a.model.particles().position[i] == b.model.particles().position[i];
+    CHECK(same);
+    // The packing of RVE #1 is the matrix packing of seed 1 (make_specimen --seed 1).
+    PackingSpec ps = small().packing;
+    ps.width = ps.height = 15e-6;
+    ps.seed = 1;
+    const Rve c = make_rve(small(1), pack_radius_expansion(ps));
+    CHECK(c.counts.interface_pairs == a.counts.interface_pairs);
+    CHECK(c.model.particles().position.back() == a.model.particles().position.back());
+    const Rve d = make_rve(small(2));
+    CHECK(d.layout.fibres[0].centre != a.layout.fibres[0].centre);
+}
+
+TEST_CASE("rve: bad input gives a clear error") {
+    auto s = small();
+    s.volume_fraction = 0.9;  // beyond what any disc packing reaches
+    CHECK_THROWS_AS(make_rve(s), InvalidArgument);
+    CHECK(contains(message_of([&] { make_rve(s); }), "volume_fraction"));
+    s = small();
+    s.volume_fraction = 0.6;  // wall-bounded 15 um box: the layout cannot place the fibres quickly
+    s.fibres.max_iterations = 50;
+    CHECK_THROWS_AS(make_rve(s), IterationLimitError);
+    CHECK(contains(message_of([&] { make_rve(s); }), "max_iterations = 50"));
+    // A packing of another box.
+    PackingSpec ps;
+    ps.width = ps.height = 12e-6;
+    const auto other = pack_radius_expansion(ps);
+    CHECK(contains(message_of([&] { make_rve(small(), other); }), "differs from the fibre layout's box"));
+    // A periodic layout does not fit the wall-bounded RVE.
+    FibreLayout periodic = rve1().layout;
+    periodic.periodic = true;
+    CHECK(contains(message_of([&] { assemble_rve(periodic, rve1().packing); }), "periodic"));
+}
