@@ -101,31 +101,67 @@ def collect(args):
             k += 1
 
 
+def label(cfg):
+    """Short name: `reduced:1`, or `BUILD:reduced:1` for a program of another build folder."""
+    parts = cfg.split(":")
+    if len(parts) == 1 or (len(parts) == 2 and parts[-1] != "bare"):
+        return cfg
+    d = os.path.dirname(parts[0])
+    if os.path.basename(d) == "bench":
+        d = os.path.dirname(d)
+    return os.path.basename(d) + ":" + ":".join(parts[1:])
+
+
 def summary(args):
     recs = [json.loads(l) for l in open(args.summary) if l.strip()]
     ncpu = os.cpu_count() or 1
     free = args.spare_cores
     print(f"runs kept: other load during the run <= {args.max_other} cores"
           + (f" beyond the {ncpu} - threads cores the run leaves free" if free else ""))
-    print(f"{'config':<11}{'median M p-s/s':>15}{'best':>8}{'M bond-s/s':>12}{'kept/all':>10}{'other load (kept)':>20}")
+
+    def keep(r):
+        return r["other_load"] <= args.max_other + (max(0, ncpu - threads_of(r["config"])) if free else 0)
+
+    print(f"{'config':<34}{'median M p-s/s':>15}{'best':>8}{'M bond-s/s':>12}{'kept/all':>10}  other load (kept)")
     med = {}
     for cfg in dict.fromkeys(r["config"] for r in recs):
         rs = [r for r in recs if r["config"] == cfg]
-        limit = args.max_other + (max(0, ncpu - threads_of(cfg)) if free else 0)
-        kept = [r for r in rs if r["other_load"] <= limit]
+        kept = [r for r in rs if keep(r)]
         if not kept:
             continue
         rates = [r["run"]["particle_steps_per_s"] for r in kept]
         bonds = [r["run"]["bond_steps_per_s"] for r in kept]
         loads = [r["other_load"] for r in kept]
-        med[cfg] = statistics.median(rates)
-        print(f"{cfg[-24:]:<11}{med[cfg] / 1e6:15.2f}{max(rates) / 1e6:8.2f}{statistics.median(bonds) / 1e6:12.2f}"
-              f"{len(kept):>5}/{len(rs):<4}{min(loads):9.2f} - {max(loads):.2f}")
+        name = label(cfg)
+        med[name] = statistics.median(rates)
+        print(f"{name:<34}{med[name] / 1e6:15.2f}{max(rates) / 1e6:8.2f}{statistics.median(bonds) / 1e6:12.2f}"
+              f"{len(kept):>5}/{len(rs):<4}  {min(loads):.2f} - {max(loads):.2f}")
     print("ratios of medians:")
-    for a, b in [("reduced:2", "reduced:1"), ("full:2", "full:1"), ("full:1", "reduced:1"), ("full:2", "reduced:2"),
-                 ("reduced:1", "bare"), ("full:1", "bare")]:
-        if a in med and b in med:
-            print(f"  {a:>9} / {b:<9} = {med[a] / med[b]:.3f}")
+    builds = dict.fromkeys(n.rsplit(":", 2)[0] + ":" if n.count(":") >= 2 or (n.count(":") == 1 and n.endswith(":bare")) else "" for n in med)
+    for b in builds:
+        pre = b if b else ""
+        bare = (b + "bare") if b else "bare"
+        for x, y in [("reduced:2", "reduced:1"), ("full:2", "full:1"), ("full:1", "reduced:1"), ("full:2", "reduced:2"),
+                     ("reduced:1", None), ("full:1", None)]:
+            a, c = pre + x, (pre + y) if y else bare
+            if a in med and c in med:
+                print(f"  {a:>30} / {c:<30} = {med[a] / med[c]:.3f}")
+    for n in med:  # another build against the default one, configuration by configuration
+        base = n.split(":", 1)[1] if n.count(":") >= 2 or n.endswith(":bare") and n != "bare" else None
+        if base and base in med:
+            print(f"  {n:>30} / {base:<30} = {med[n] / med[base]:.3f}")
+    # Engine over bare from neighbouring runs (the same minute), per build folder.
+    for b in builds:
+        bare_cfg = [i for i, r in enumerate(recs) if label(r["config"]) == (b + "bare" if b else "bare") and keep(r)]
+        for x in ("reduced:1", "full:1"):
+            rr = []
+            for i, r in enumerate(recs):
+                if label(r["config"]) == b + x and keep(r) and bare_cfg:
+                    j = min(bare_cfg, key=lambda j: abs(j - i))
+                    rr.append(r["run"]["particle_steps_per_s"] / recs[j]["run"]["particle_steps_per_s"])
+            if rr:
+                print(f"  {b + x:>30} / nearest bare run: median {statistics.median(rr):.3f}"
+                      f" [{min(rr):.3f}, {max(rr):.3f}] over {len(rr)} pairs")
 
 
 def main():

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
         }
         if (target_E > 0.0) o.targets.youngs_modulus = target_E;
         if (target_nu > 0.0) o.targets.poisson_ratio = target_nu;
+        o.targets.paper_targets = !consistent && !(target_E > 0.0) && !(target_nu > 0.0);
         if (target_strength > 0.0) o.targets.strength = target_strength;
         if (!matrix || no_strength) o.targets.strength = NAN;  // fibre strength is not calibrated (paper 3.3)
         o.tolerance = tolerance;

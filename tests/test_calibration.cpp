@@ -123,6 +123,7 @@ TEST_CASE("calibration: alpha and kn converge to the targets within the toleranc
                      << r.evaluations.size() << " tests");
     CHECK(rel_diff(r.nu, 0.259) <= 0.005 + 1e-9);
     CHECK(rel_diff(r.E, 3.12e9) <= 0.005 + 1e-9);
+    CHECK(r.elastic_converged);
     CHECK(r.evaluations.size() <= 10);
     CHECK(r.all_quasi_static);
     // The nu search moved alpha; the E step moved only kn.

@@ -48,7 +48,7 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
     // Pins (this binary: see the header).
     CHECK(rel_diff(r.micro.alpha, 2.44976) < 0.02);
     CHECK(rel_diff(r.micro.contact_modulus, 2.48399e9) < 0.02);
-    CHECK(rel_diff(r.micro.bond_strength, 84.4919e6) < 0.03);
+    CHECK(rel_diff(r.micro.bond_strength, 84.5344e6) < 0.03);
 
     const char* env = std::getenv("CRACKLE_TEST_OUT");
     const std::filesystem::path dir = std::filesystem::path(env ? env : "test_out") / "calibration_regression";
@@ -56,6 +56,11 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
     protocol::write_table3(r, dir, "matrix");
     protocol::write_parameters(r, 1200.0, dir / "parameters.json");
     protocol::write_summary(r, dir / "summary.json");
+    protocol::write_calibration_plots(r, dir);
+    for (const char* f : {"fig6a_E.svg", "fig6a_nu.svg", "fig6b_E.svg", "fig6b_nu.svg", "fig7_strength.svg"}) {
+        CAPTURE(f);
+        CHECK(std::filesystem::exists(dir / f));
+    }
     const auto p = io::read_flat_json(dir / "parameters.json");
     for (const char* key : {"alpha", "contact_modulus_Pa", "particle_kn_N_m", "particle_ks_N_m", "bond_effective_modulus_Pa",
                             "bond_stiffness_ratio", "bond_tensile_strength_Pa", "bond_shear_strength_Pa", "friction",

@@ -69,6 +69,7 @@ struct Targets {
     double shear_modulus = NAN;   // Pa, compared only
     double strength = NAN;        // Pa, uniaxial compressive strength; NaN: not calibrated
     double paper_E = NAN, paper_nu = NAN, paper_G = NAN;  // the paper's DEM values (Table 3)
+    bool paper_targets = true;  // false once E or nu is overridden: the paper's errors then do not apply
 };
 inline double paper_plane_nu(double nu) { return nu / (1.0 + nu); }             // Eq 22
 inline double paper_plane_E(double E, double nu) { return E * (1.0 - paper_plane_nu(nu) * paper_plane_nu(nu)); }  // Eq 23
@@ -77,9 +78,11 @@ inline Targets fibre_targets() { return {71.96e9, 0.166, NAN, NAN, 72.2e9, 0.170
 
 // How each test loads the specimen. The rate is a strain rate: the platens approach at
 // rate x gap (each wall at half), the shear boundary at gamma-dot = rate. Given as strain per
-// wave transit (strain_rate = 0), rate = strain_per_transit x c / L with c = sqrt(E_target /
-// density) and L the sample height: quasi-static error depends on that number, not on the
-// rate alone (bench/time_step_error: on a 16 um sample 3e-5 per transit, 3e3/s, costs E and
+// wave transit (strain_rate = 0), rate = strain_per_transit x c / L with c = sqrt(E_c /
+// density) (the contact modulus as the stiffness scale) and L the sample height: the
+// quasi-static error depends on that number, not on the rate alone; and with the time step a
+// fraction of the critical one, a test with E_c scaled is then the same test step for step
+// (so ν is exactly independent of E_c and E exactly proportional to it, Fig 6b) (bench/time_step_error: on a 16 um sample 3e-5 per transit, 3e3/s, costs E and
 // nu < 0.1 %; 1e-4 costs 6-11 %; the peak strength moves ~1 % up to 3e-4).
 struct LoadSettings {
     double strain_rate = 0.0;          // 1/s; 0: from strain_per_transit
@@ -107,7 +110,7 @@ struct CalibrationOptions {
     LoadSettings elastic{};
     LoadSettings shear{};
     LoadSettings strength{0.0, 3e-4, 0.15, 2.0, 0.8, 0.1, 0.5};
-    std::vector<double> strength_factors{0.85, 1.15};  // around the first prediction of σ̄c*
+    std::vector<double> strength_factors{1.0, 1.15};  // x the first prediction of σ̄c* (through the origin)
     double strength_tolerance = 0.02;  // relative, on the verified strength
     int max_strength_iterations = 2;   // extra fit + verify rounds
     double first_bond_strength = 0.0;  // σ̄c of the first strength run; 0: 0.6 x target strength
@@ -131,6 +134,7 @@ struct Evaluation {  // one compression test
 struct CalibrationResult {
     MicroParameters micro;  // calibrated
     double E = NAN, nu = NAN, G = NAN, strength = NAN;  // of the calibrated parameters
+    bool elastic_converged = false;  // E and nu both within the tolerance
     bool strength_calibrated = false;
     LinearFit strength_line;  // peak stress against bond strength
     double cohesion = NAN;    // Eq 25 of the strength target, φ = 23°
@@ -258,7 +262,7 @@ inline CompressionResult compression_test(const BondedPacking& pk, const MicroPa
     if (bonds) *bonds = detail::bond_count(model);
     UniaxialCompressionOptions c;
     c.axis = 1;
-    c.wall_velocity = 0.5 * load.rate(o.targets.youngs_modulus, density, pk.packing.height) * pk.packing.height;
+    c.wall_velocity = 0.5 * load.rate(m.contact_modulus, density, pk.packing.height) * pk.packing.height;
     c.target_strain = load.target_strain;
     c.stop_fraction = load.stop_fraction;
     c.window_lo = load.window_lo;
@@ -279,7 +283,7 @@ inline ShearResult shear_test(const BondedPacking& pk, const MicroParameters& m,
                               const LoadSettings& load, const CalibrationOptions& o, const std::string& label) {
     auto model = make_specimen(pk, m, density, o);
     DirectShearOptions s;
-    s.shear_rate = load.rate(o.targets.youngs_modulus, density, pk.packing.height);
+    s.shear_rate = load.rate(m.contact_modulus, density, pk.packing.height);
     s.target_strain = load.target_strain;
     s.stop_fraction = load.stop_fraction;
     s.window_lo = load.window_lo;
@@ -362,6 +366,12 @@ inline void calibrate_elastic(const BondedPacking& pk, double density, const Cal
     res.micro = m;
     res.E = E;
     res.nu = nu;
+    res.elastic_converged = ok(E, t.youngs_modulus) && ok(nu, t.poisson_ratio);
+    if (!res.elastic_converged)
+        fmt::print(stderr, "warning: [calibrate] E = {:.4g} GPa, nu = {:.4f} after {} rescale rounds: outside the "
+                           "tolerance {} of the targets (small samples scatter: nu moves by a few % between "
+                           "near-identical runs below ~20 um; use a larger sample or raise max_rescales)\n",
+                   E * 1e-9, nu, o.max_rescales, o.tolerance);
 }
 
 // Step 4: strength against bond strength, a line, the root, one verification run.

@@ -50,7 +50,7 @@ inline void write_table3(const CalibrationResult& r, const std::filesystem::path
     std::string csv = "quantity,unit,target,paper_dem,paper_error_percent,crackle,crackle_error_percent\n";
     for (const auto& q : rows)
         csv += fmt::format("{},{},{},{},{:.3f},{},{:.3f}\n", q.name, q.unit, q.target * q.scale, q.paper * q.scale,
-                           std::abs(error_percent(q.paper, q.target)), q.crackle * q.scale,
+                           r.targets.paper_targets ? std::abs(error_percent(q.paper, q.target)) : NAN, q.crackle * q.scale,
                            std::abs(error_percent(q.crackle, q.target)));
     io::write_file_atomically(dir / "table3.csv", csv);
     std::string md = fmt::format("| {} | Target (Eqs 22-23 / Table 1) | Paper DEM | Paper error (%) | crackle | "
@@ -62,7 +62,8 @@ inline void write_table3(const CalibrationResult& r, const std::filesystem::path
                                                                 : std::string("-");
         };
         md += fmt::format("| {}{} | {} | {} | {} | {} | {} |\n", q.name, q.unit.empty() ? "" : " (" + q.unit + ")",
-                          num(q.target), num(q.paper), err(q.paper), num(q.crackle), err(q.crackle));
+                          num(q.target), num(q.paper), r.targets.paper_targets ? err(q.paper) : std::string("-"),
+                          num(q.crackle), err(q.crackle));
     }
     md += fmt::format("\nalpha = kn/ks = {:.4g}, kn = E_c = {:.4g} GPa (particle kn = 2 E_c t = {:.4g} N/m), bond "
                       "strength = {}\n", r.micro.alpha, r.micro.contact_modulus * 1e-9, r.micro.particle_kn(),
@@ -111,6 +112,7 @@ inline void write_summary(const CalibrationResult& r, const std::filesystem::pat
         .set("strength_line_intercept_Pa", r.strength_line.intercept)
         .set("evaluations", r.evaluations.size())
         .set("all_quasi_static", r.all_quasi_static ? 1 : 0)
+        .set("elastic_converged", r.elastic_converged ? 1 : 0)
         .set("particles", r.particles)
         .set("bonds", r.bonds)
         .set("wall_s", r.wall_seconds);
@@ -159,12 +161,18 @@ inline void write_calibration_plots(const CalibrationResult& r, const std::files
             std::vector<double> xs, ys, tx, ty;
             if (vs_alpha) detail::points(r, {"nu"}, alpha, of_E ? E : nu, xs, ys);
             else {
-                // Fig 6b: at the calibrated alpha, all E_c tried (the nu search's last point included).
+                // Fig 6b: every elastic test within 2 % of the calibrated alpha (the nu search's
+                // last points and the E rounds, which move alpha only by the secant correction).
                 for (const auto& e : r.evaluations)
-                    if ((e.stage == "E" || (e.stage == "nu" && e.micro.alpha == r.micro.alpha)) && e.micro.alpha == r.micro.alpha)
+                    if (e.stage != "strength" && std::abs(e.micro.alpha / r.micro.alpha - 1.0) < 0.02)
                         xs.push_back(kn(e)), ys.push_back(of_E ? E(e) : nu(e));
             }
             if (xs.empty()) continue;
+            std::vector<double> px, py;  // Fig 6b, E: the proportional line through the calibrated point
+            if (!vs_alpha && of_E) {
+                px = {0.0, 1.1 * *std::max_element(xs.begin(), xs.end())};
+                py = {0.0, px[1] * r.E / r.micro.contact_modulus * 1e9 * 1e-9};
+            }
             const double target = of_E ? r.targets.youngs_modulus * 1e-9 : r.targets.poisson_ratio;
             tx = {*std::min_element(xs.begin(), xs.end()), *std::max_element(xs.begin(), xs.end())};
             if (tx[0] == tx[1]) tx[0] *= 0.9, tx[1] *= 1.1;
@@ -176,6 +184,7 @@ inline void write_calibration_plots(const CalibrationResult& r, const std::files
                 .ylabel(of_E ? "E (GPa)" : "nu")
                 .add_series("DEM evaluations", xs, ys, dots)
                 .add_series("target", tx, ty, {.colour = "#000000", .line_width = 1.2, .dash = "6 4"});
+            if (!px.empty()) p.add_series("E proportional to kn", px, py, {.colour = "#009e73", .line_width = 1.0, .dash = "2 3"});
             detail::plot_to(p, dir / fmt::format("fig6{}_{}.svg", vs_alpha ? "a" : "b", of_E ? "E" : "nu"));
         }
     }
