@@ -3,7 +3,9 @@
 // each part, cycles, counts and peak memory (VmHWM).
 //
 //   packing [--size-um 63] [--seed 1] [--threads 1] [--repeat 1] [--json]
+#include "../examples/cli_checks.hpp"
 #include "crackle/io/json.hpp"
+#include "standard_scene.hpp"
 #include "crackle/specimen/bonding.hpp"
 
 #include <CLI/CLI.hpp>
@@ -23,17 +25,6 @@ using namespace crackle;
 
 namespace {
 
-std::size_t peak_rss_bytes() {  // VmHWM of /proc/self/status, 0 where there is none
-    std::FILE* f = std::fopen("/proc/self/status", "r");
-    if (!f) return 0;
-    char line[256];
-    std::size_t kb = 0;
-    while (std::fgets(line, sizeof line, f))
-        if (std::strncmp(line, "VmHWM:", 6) == 0) kb = std::strtoull(line + 6, nullptr, 10);
-    std::fclose(f);
-    return kb * 1024;
-}
-
 double load_average() {
     std::FILE* f = std::fopen("/proc/loadavg", "r");
     double l = -1.0;
@@ -52,14 +43,7 @@ double since(std::chrono::steady_clock::time_point t) {
 
 int main(int argc, char** argv) {
     CLI::App app{"Radius-expansion packing + bonding of the paper's matrix sample: time and memory"};
-    const CLI::Validator unsigned_integer(  // CLI11 would wrap -1 round to 2^64 - 1
-        [](std::string& v) {
-            std::uint64_t x = 0;
-            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-            return ec == std::errc() && end == v.data() + v.size() ? std::string{}
-                                                                   : fmt::format("value {} is not an unsigned 64-bit integer", v);
-        },
-        "UINT");
+    const CLI::Validator unsigned_integer = examples::unsigned_integer();
     double size_um = 63.0;
     std::uint64_t seed = 1;
     int threads = 1, repeat = 1;
@@ -98,7 +82,7 @@ int main(int argc, char** argv) {
             return v[v.size() / 2];
         };
         const double best = *std::min_element(total_s.begin(), total_s.end());
-        const std::size_t rss = peak_rss_bytes();
+        const std::size_t rss = bench::peak_rss_bytes();
         io::JsonSummary js;
         js.set("size_um", size_um)
             .set("seed", seed)

@@ -6,7 +6,9 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <string>
 
@@ -28,5 +30,18 @@ inline CLI::Validator number_in(double lo, double hi = INFINITY, bool lo_open = 
 }
 
 inline CLI::Validator positive() { return number_in(0.0, INFINITY, true); }
+
+// A whole number >= 0 (seeds): CLI11 itself would wrap -1 round to 2^64 - 1.
+inline CLI::Validator unsigned_integer() {
+    return CLI::Validator(
+        [](std::string& v) {
+            std::uint64_t x = 0;
+            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+            return ec == std::errc() && end == v.data() + v.size()
+                       ? std::string{}
+                       : fmt::format("value {} is not an unsigned 64-bit integer", v);
+        },
+        "UINT");
+}
 
 }  // namespace examples

@@ -31,14 +31,7 @@ namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
     CLI::App app{"Fibre RVE: random fibres over a bonded particle packing (paper 4.1)"};
-    const CLI::Validator unsigned_integer(  // CLI11 would wrap -1 round to 2^64 - 1
-        [](std::string& v) {
-            std::uint64_t x = 0;
-            const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-            return ec == std::errc() && end == v.data() + v.size() ? std::string{}
-                                                                   : fmt::format("value {} is not an unsigned 64-bit integer", v);
-        },
-        "UINT");
+    const CLI::Validator unsigned_integer = examples::unsigned_integer();
     double size_um = 63.0, vf = 0.6;
     std::uint64_t seed = 1;
     int threads = 1;
