@@ -93,11 +93,8 @@ int main(int argc, char** argv) {
                        "GPa; {:.1f} s\n", check_file, c.seed, p.E * 1e-9, 100 * (p.E / o.targets.youngs_modulus - 1), p.nu,
                        100 * (p.nu / o.targets.poisson_ratio - 1), p.tangent.C11 * 1e-9, p.tangent.C22 * 1e-9,
                        p.tangent.C12 * 1e-9, p.tangent.C66 * 1e-9, p.wall_seconds);
-            io::JsonSummary js;
-            js.set("parameters", check_file).set("seed", c.seed).set("size_um", size_um).set("E_Pa", p.E).set("nu", p.nu);
-            js.set("C11_Pa", p.tangent.C11).set("C22_Pa", p.tangent.C22).set("C12_Pa", p.tangent.C12).set("C66_Pa", p.tangent.C66);
-            js.set("particles", sample.packing.size()).set("wall_stress_before_Pa", sample.installed.before);
-            js.set("wall_stress_after_Pa", sample.installed.after).set("wall_s", p.wall_seconds);
+            auto js = protocol::probe_summary(p, sample);
+            js.set("parameters", check_file).set("seed", c.seed).set("size_um", size_um);
             run.finish(std::move(js));
             return;
         }
@@ -121,23 +118,7 @@ int main(int argc, char** argv) {
                    r.all_quasi_static ? "yes" : "NO", r.wall_seconds);
 
         // The protocol's summary, with the verdict: a calibration that missed a target fails.
-        const auto draft = run.file("summary.draft.json");
-        protocol::write_summary(r, draft);
-        io::JsonSummary summary;
-        for (const auto& [key, value] : io::read_flat_json(draft)) summary.set(key, value);
-        std::filesystem::remove(draft);
-        std::vector<std::string> problems;
-        if (!r.elastic_converged)
-            problems.push_back(fmt::format("E {:.4g} Pa ({:+.2f} %) or nu {:.4g} ({:+.2f} %) not within --tolerance {:g}",
-                                           r.E, 100 * (r.E / o.targets.youngs_modulus - 1), r.nu,
-                                           100 * (r.nu / o.targets.poisson_ratio - 1), tolerance));
-        const double strength_error = r.strength / o.targets.strength - 1.0;
-        if (!std::isnan(o.targets.strength) && !(std::abs(strength_error) <= o.strength_tolerance))
-            problems.push_back(fmt::format("strength {:.4g} MPa against the target {:.4g} MPa ({:+.1f} %, allowed {:g} %)",
-                                           r.strength * 1e-6, o.targets.strength * 1e-6, 100 * strength_error,
-                                           100 * o.strength_tolerance));
-        if (!r.all_quasi_static) problems.push_back("not every test was quasi-static (see evaluations.csv)");
-        examples::conclude(run, std::move(summary), problems);
+        examples::conclude(run, protocol::summary_json(r), protocol::calibration_problems(r, o));
         fmt::print("G: direct shear {:.4g} GPa, probe C66 {:.4g} GPa, E/(2(1+nu)) {:.4g} GPa; platen E {:.4g} GPa, nu {:.4f}; "
                    "wall stress {:.3g} -> {:.3g} MPa before bonding\n", r.G * 1e-9, r.G_probe * 1e-9, r.G_isotropic * 1e-9,
                    r.platen.youngs_modulus * 1e-9, r.platen.poisson_ratio, r.installed.before * 1e-6, r.installed.after * 1e-6);

@@ -8,11 +8,11 @@
 // Finite size (quasi-static runs, margin 0.2):  nx x ny   20x20  40x40  80x80  20x40  40x80
 //                                     E error %   -2.7   -1.4   -0.8   -2.9   -1.5
 //                                    nu error %   -3.4   -1.5   -0.6   -0.5   -0.1
-// E: a row cut of nx discs is crossed by 2 nx - 1 bonds where the infinite lattice has 2 per
-// 2r, so E over the width 2 r nx reads 1/(2 nx) low: all but 0.15-0.4 % of the E error. nu:
-// the zigzag free edges relax non-affinely and the corners at the platens disturb the lateral
-// strain about a width into the specimen: hence 2:1 tall by default.
+// E: a row cut is crossed by 2 nx - 1 bonds, not 2 nx, so E over the width 2 r nx reads 1/(2 nx)
+// low (all but 0.15-0.4 % of its error). nu: the zigzag free edges relax non-affinely and the
+// platen corners disturb the lateral strain a width deep: hence 2:1 tall by default.
 #include "crackle/crackle.hpp"
+#include "crackle/damage.hpp"
 #include "crackle/io/vtk.hpp"
 #include "crackle/protocol/uniaxial_compression.hpp"
 
@@ -51,7 +51,6 @@ int main(int argc, char** argv) {
     examples::CheckpointCli ck;
     examples::add_checkpoint_options(app, ck);
     return examples::run_main(argc, argv, app, [&] {
-        // Compose and build.
         const auto lat = specimen::make_hex_lattice({nx, ny, radius, density, 0});
         law::BondMaterial bond;
         bond.normal_stiffness = kn;  // k̄n A, N/m
@@ -89,9 +88,9 @@ int main(int argc, char** argv) {
         fmt::print("lattice {} x {}: {} particles, {} bonds, {} interior; dt {:.4g} s, {} steps, {:.2f} s wall\n", nx, ny,
                    r.particles, r.bonds, r.interior_particles, r.dt, r.steps, r.wall_seconds);
         if (r.resumed_from_step >= 0) fmt::print("resumed from the checkpoint at step {}\n", r.resumed_from_step);
-        fmt::print("{:>10} {:>14} {:>14} {:>10}\n", "", "measured", "closed form", "error");
-        fmt::print("{:>10} {:>14.6g} {:>14.6g} {:>+9.3f}%\n", "E (Pa)", r.youngs_modulus, ref.youngs_modulus, 100 * e_err);
-        fmt::print("{:>10} {:>14.6g} {:>14.6g} {:>+9.3f}%\n", "nu", r.poisson_ratio, ref.poisson_ratio, 100 * nu_err);
+        fmt::print("{:>10} {:>14} {:>14} {:>10}\n{:>10} {:>14.6g} {:>14.6g} {:>+9.3f}%\n{:>10} {:>14.6g} {:>14.6g} {:>+9.3f}%\n",
+                   "", "measured", "closed form", "error", "E (Pa)", r.youngs_modulus, ref.youngs_modulus, 100 * e_err,
+                   "nu", r.poisson_ratio, ref.poisson_ratio, 100 * nu_err);
         fmt::print("E over the load-carrying width {:+.3f}% off; KE/SE <= {:.3g}\n", 100 * (e_eff / ref.youngs_modulus - 1), r.max_energy_ratio);
 
         // Write.
@@ -115,11 +114,8 @@ int main(int argc, char** argv) {
             .add_series(fmt::format("closed form E = {:.4g} GPa", ref.youngs_modulus * 1e-9), line_x, line_y,
                         {.colour = "#000000", .line_width = 1.2, .dash = "6 4"});
         examples::save_plot(plot, run.file("stress_strain.svg"));
-        auto snap = io::snapshot_of<2>(model.particles());
-        snap.time = model.time(), snap.step = static_cast<long>(model.step_count());
-        io::write_vtp(run.file("final.vtp"), snap);
-
-        std::vector<std::string> problems;
+        io::write_vtp(run.file("final.vtp"), particle_snapshot(model));
+        std::vector<std::string> problems;  // each ends the run with exit 2
         if (r.interrupted) problems.push_back(examples::interrupted_problem(model.step_count(), run));
         else if (!std::isfinite(r.youngs_modulus) || !std::isfinite(r.poisson_ratio))
             problems.push_back(

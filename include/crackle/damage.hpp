@@ -181,14 +181,11 @@ inline std::int64_t step_at_strain(std::span<const std::int64_t> steps, std::spa
     return s;
 }
 
-// Positions, radii and phases of a model now, for the picture writers.
+// A model's particles now (positions, radii, phases and the motion fields it has) with its
+// time and step, for the picture and VTK writers.
 template <class M>
 io::ParticleSnapshot<2> particle_snapshot(const M& model) {
-    io::ParticleSnapshot<2> s;
-    const auto& p = model.particles();
-    s.position = p.position;
-    s.radius = p.radius;
-    s.phase = p.phase;
+    auto s = io::snapshot_of<2>(model.particles());
     s.time = model.time();
     s.step = static_cast<long>(model.step_count());
     return s;

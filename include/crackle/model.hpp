@@ -10,18 +10,15 @@
 // no breakable law, no event log; no contact law, no neighbour search.
 //
 // One step: rebuild neighbours if needed -> each law computes its pairs -> walls -> integrate.
-// Model is the composition; each job is a component of its own in engine/: time-step
-// control (time_step_control.hpp), the pair-force loops (pair_forces.hpp), when to rebuild
-// (rebuild_trigger.hpp) and how contacts are rebuilt (contact_rebuild.hpp), outcomes into
-// events and removals (outcome_recording.hpp), scene checks (scene_checks.hpp), instability
-// diagnostics (instability.hpp); wall contact sits beside the wall (boundary/wall_contact.hpp).
-// With several threads a step is one parallel region (step_region.hpp); results are
-// bit-identical for any thread count.
+// Model is the composition; each job is a component in engine/ (docs/architecture.md has the
+// map); wall contact sits beside the wall (boundary/wall_contact.hpp). With several threads a
+// step is one parallel region (engine/step_region.hpp), bit-identical for any thread count.
 #include "crackle/boundary/wall.hpp"
 #include "crackle/boundary/wall_contact.hpp"
 #include "crackle/engine/contact_rebuild.hpp"
 #include "crackle/engine/instability.hpp"
 #include "crackle/engine/kinematics.hpp"
+#include "crackle/engine/model_state.hpp"
 #include "crackle/engine/outcome_recording.hpp"
 #include "crackle/engine/pair_forces.hpp"
 #include "crackle/engine/rebuild_trigger.hpp"
@@ -221,52 +218,20 @@ public:
         dirty_ = false;
     }
 
-    // ---- checkpoints (io/checkpoint.hpp) ------------------------------------------------
-    // Everything a step reads: particles, every pair set, walls, the event log, the time-step
-    // control, time and step counters and the rebuild reference. Not the laws' materials, the
-    // integrator's settings or the thread count: those come from the program's options. The
-    // composition is written first and checked on restore.
+    // ---- checkpoints (io/checkpoint.hpp; what is written and why: engine/model_state.hpp) ----
     template <class Out>
     void save_state(Out& out) const {
-        out.tag("model");
-        out.put(composition());
-        out.put(static_cast<std::uint64_t>(size()));
-        particles_.save_state(out);
-        for_each_pair_set([&](const auto& set) { set.save_state(out); });
-        out.put(static_cast<std::uint64_t>(walls_.size()));
-        for (const auto& w : walls_) w.save_state(out);
-        events_.save_state(out);
-        time_step_.save_state(out);
-        rebuild_trigger_.save_state(out);
-        out.put(time_), out.put(step_), out.put(dirty_);
+        write_model_header(out, composition(), size());
+        save_parts(out, particles_, pairs_, walls_, events_, time_step_, rebuild_trigger_, time_, step_, dirty_);
     }
     template <class In>
     void restore_state(In& in) {
-        in.expect_tag("model");
-        const auto comp = in.template take<std::string>();
-        if (comp != composition())
-            throw InvalidArgument(fmt::format("{}: written by another composition ({}); this model is {}", in.source(),
-                                              comp, composition()));
-        const auto n = in.template take<std::uint64_t>();
-        if (n != size())
-            throw InvalidArgument(fmt::format("{}: holds {} particles, this model {}: resume with the options the run "
-                                              "started with", in.source(), n, size()));
-        particles_.restore_state(in);
-        for_each_pair_set([&](auto& set) { set.restore_state(in); });
-        walls_.resize(static_cast<std::size_t>(in.template take<std::uint64_t>()));
-        for (auto& w : walls_) w.restore_state(in);
-        events_.restore_state(in);
-        time_step_.restore_state(in);
-        rebuild_trigger_.restore_state(in);
-        in.get(time_), in.get(step_), in.get(dirty_);
+        const std::size_t n = size();
+        read_model_header(in, composition(), n);
+        restore_parts(in, particles_, pairs_, walls_, events_, time_step_, rebuild_trigger_, time_, step_, dirty_);
         if (particles_.size() != n) throw InvalidArgument(fmt::format("{}: particle fields do not match", in.source()));
     }
-    // D, rotation, and each law with the sizes of its Params and State.
-    static std::string composition() {
-        std::string c = fmt::format("{}D{}", D, has_rotation ? "+rotation" : "");
-        ((c += fmt::format(" {}({},{})", L::name, sizeof(typename L::Params), sizeof(typename L::State))), ...);
-        return c;
-    }
+    static std::string composition() { return composition_name<D, has_rotation, L...>(); }
 
     // Memory held by particles and pairs, for the benchmark report.
     std::size_t bytes_per_particle() const { return Particles::bytes_per_particle(); }
@@ -297,9 +262,7 @@ private:
         return set.size() - 1;
     }
 
-
     bool tracking() const { return has_contacts || !walls_.empty(); }
-
 
     void prepare() {
         if (!dirty_) return;

@@ -96,7 +96,7 @@ inline void write_parameters(const CalibrationResult& r, const std::filesystem::
     j.write(path);
 }
 
-inline void write_summary(const CalibrationResult& r, const std::filesystem::path& path) {
+inline io::JsonSummary summary_json(const CalibrationResult& r) {
     const auto& t = r.targets;
     io::JsonSummary j;
     j.set("E_Pa", r.E)
@@ -133,7 +133,35 @@ inline void write_summary(const CalibrationResult& r, const std::filesystem::pat
         .set("rattlers", r.rattlers)
         .set("warnings", r.warnings.size())
         .set("wall_s", r.wall_seconds);
-    j.write(path);
+    return j;
+}
+inline void write_summary(const CalibrationResult& r, const std::filesystem::path& path) { summary_json(r).write(path); }
+
+// The verdict on a finished calibration: one line per target it missed (empty: it passed).
+inline std::vector<std::string> calibration_problems(const CalibrationResult& r, const CalibrationOptions& o) {
+    std::vector<std::string> problems;
+    const auto& t = o.targets;
+    if (!r.elastic_converged)
+        problems.push_back(fmt::format("E {:.4g} Pa ({:+.2f} %) or nu {:.4g} ({:+.2f} %) not within the tolerance {:g}", r.E,
+                                       error_percent(r.E, t.youngs_modulus), r.nu, error_percent(r.nu, t.poisson_ratio),
+                                       o.tolerance));
+    const double strength_error = r.strength / t.strength - 1.0;
+    if (!std::isnan(t.strength) && !(std::abs(strength_error) <= o.strength_tolerance))
+        problems.push_back(fmt::format("strength {:.4g} MPa against the target {:.4g} MPa ({:+.1f} %, allowed {:g} %)",
+                                       r.strength * 1e-6, t.strength * 1e-6, 100 * strength_error, 100 * o.strength_tolerance));
+    if (!r.all_quasi_static) problems.push_back("not every test was quasi-static (see evaluations.csv)");
+    return problems;
+}
+
+// E, nu and the tangent of given parameters on a sample (a convergence check over seeds),
+// as a flat summary.
+inline io::JsonSummary probe_summary(const ElasticProbe& p, const CalibrationSample& sample) {
+    io::JsonSummary js;
+    js.set("E_Pa", p.E).set("nu", p.nu).set("C11_Pa", p.tangent.C11).set("C22_Pa", p.tangent.C22);
+    js.set("C12_Pa", p.tangent.C12).set("C66_Pa", p.tangent.C66).set("particles", sample.packing.size());
+    js.set("wall_stress_before_Pa", sample.installed.before).set("wall_stress_after_Pa", sample.installed.after);
+    js.set("wall_s", p.wall_seconds);
+    return js;
 }
 
 inline void write_evaluations(const CalibrationResult& r, const std::filesystem::path& path) {
