@@ -160,6 +160,37 @@ TEST_CASE("loading: path A, a held boundary force stays constant while the norma
     MESSAGE("held tau " << held << ", reaction within " << worst << ", normal stress rose to " << sigma);
     CHECK(sigma > held);   // the normal load rose past the held shear
     CHECK(worst < 0.03);   // and the pairs carry the held force throughout
+    CHECK(edges.dropped_holds() == 0);
+}
+
+// A held edge particle whose bonds all break would keep its force and fly off with it.
+TEST_CASE("loading: a held force is dropped from an edge particle that touches nothing") {
+    LatticeModel m;
+    build(m, 14, 20);
+    Edges<LatticeModel> edges(m);
+    Stage<LatticeModel> shear{"shear", edges.shear_monitor(), {.target_stress = 2e6, .max_steps = 100000, .record_every = 20}};
+    shear.begin = [&](LatticeModel&) {
+        edges.drive_shear(speed);
+        edges.drive_normal(0.0);
+    };
+    m.use_critical_fraction(0.5);
+    REQUIRE(run_load_test(m, {.label = "shear"}, {&edges}, {shear}).complete);
+    edges.hold_shear();
+    const std::uint32_t lone = edges.right()[edges.right().size() / 2];
+    auto& p = m.particles();
+    REQUIRE(p.external_force[lone].y() != 0.0);
+    auto& bonds = m.pair_set<law::ParallelBond>();
+    for (std::size_t k = 0; k < bonds.size(); ++k)
+        if (bonds.first[k] == lone || bonds.second[k] == lone) bonds.mark_removed(k);
+    const Vec<2> x0 = p.position[lone];
+    for (int s = 0; s < 400; ++s) {
+        edges.before_step(m);
+        m.step();
+    }
+    CHECK(edges.dropped_holds() == 1);
+    CHECK(p.external_force[lone].y() == 0.0);
+    CHECK(p.external_force[edges.right().front()].y() != 0.0);  // the others still hold theirs
+    CHECK((p.position[lone] - x0).norm() < 0.05 * radius);  // it coasts; with its force kept it flies 1.6 r
 }
 
 TEST_CASE("load test: absurd estimates, foreign walls and bad rules are refused") {

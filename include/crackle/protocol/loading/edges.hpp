@@ -13,7 +13,10 @@
 //                shears with x free on purpose, its platens carrying the edge couple.
 //   EdgeNormal:  drive_normal(v) - right edge +v, left edge -v along x (v > 0 tension, < 0 compression)
 //   HeldBoundaryForces: hold_shear() / hold_normal() - each edge particle's drive along that
-//                direction is replaced by the force it carried at that moment, held constant
+//                direction is replaced by the force it carried at that moment, held constant.
+//                A held particle that touches nothing any more (every pair broken: no pair
+//                or wall force on it) has its held force dropped for good: it can no longer
+//                pass that force to the specimen, only fly off with it (dropped_holds()).
 //   proportional: drive_shear(vt) and drive_normal(vn) together (fixed ratio vt / vn)
 //
 // Stress is the force the boundary applies on the edge particles over the edge length L
@@ -98,13 +101,31 @@ public:
     Monitor shear_monitor() const { return monitor(shear_axis, 1.0); }
     Monitor normal_monitor(double sign = 1.0) const { return monitor(normal_axis, sign); }
 
+    // Edge particles whose held force was dropped because they touch nothing (see the top).
+    std::size_t dropped_holds() const { return dropped_; }
+
+    // A pair-free particle has a force of exactly zero: no pair, contact or wall acts on it.
+    void before_step(M&) override {
+        if (control_[0] != EdgeControl::force && control_[1] != EdgeControl::force) return;
+        auto& p = model_.particles();
+        for (const auto* ids : {&left_, &right_})
+            for (const auto i : *ids)
+                if (p.force[i].isZero(0.0) && !p.external_force[i].isZero(0.0)) {
+                    for (int axis = 0; axis < 2; ++axis)
+                        if (control_[axis] == EdgeControl::force) p.external_force[i][axis] = 0.0;
+                    ++dropped_;
+                }
+    }
+
     std::vector<double> saved_state() const override {
-        return {static_cast<double>(control_[0]), static_cast<double>(control_[1]), speed_[0], speed_[1]};
+        return {static_cast<double>(control_[0]), static_cast<double>(control_[1]), speed_[0], speed_[1],
+                static_cast<double>(dropped_)};
     }
     void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 4) throw InvalidArgument(fmt::format("Edges: checkpoint state of {} values, not 4", v.size()));
+        if (v.size() != 5) throw InvalidArgument(fmt::format("Edges: checkpoint state of {} values, not 5", v.size()));
         control_[0] = static_cast<EdgeControl>(v[0]), control_[1] = static_cast<EdgeControl>(v[1]);
         speed_[0] = v[2], speed_[1] = v[3];
+        dropped_ = static_cast<std::size_t>(v[4]);
     }
 
     void columns(const M&, RecordRow& row) const override {
@@ -200,6 +221,7 @@ private:
     double length_ = 0.0, separation_ = 0.0, time0_ = 0.0;
     EdgeControl control_[2] = {EdgeControl::free, EdgeControl::free};
     double speed_[2] = {0.0, 0.0};
+    std::size_t dropped_ = 0;
 };
 
 }  // namespace crackle::protocol
