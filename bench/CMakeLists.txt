@@ -47,3 +47,19 @@ endif()
 # RVE strength against loading rate and time step (issue 8 item 6; docs/rve_experiments.md).
 crackle_bench(rve_convergence rve_convergence.cpp)
 target_link_libraries(rve_convergence PRIVATE crackle::crackle CLI11::CLI11)
+
+# The three-law RVE composition (63 um RVE #1, shipped materials): steps/s, threads, phases (issue 10).
+crackle_bench(rve_throughput rve_throughput.cpp)
+target_link_libraries(rve_throughput PRIVATE crackle::crackle CLI11::CLI11)
+
+# The same benchmarks against another copy of the headers (the engine before a change), for
+# before/after in one run: -DCRACKLE_BASELINE_INCLUDE=DIR (DIR/crackle/...; e.g. extracted with
+# `git archive <commit> include | tar -x -C build/baseline`).
+set(CRACKLE_BASELINE_INCLUDE "" CACHE PATH "headers of the baseline engine for *_baseline bench targets")
+if(CRACKLE_BASELINE_INCLUDE)
+  foreach(b throughput rve_throughput)
+    crackle_bench(${b}_baseline ${b}.cpp)
+    target_include_directories(${b}_baseline BEFORE PRIVATE ${CRACKLE_BASELINE_INCLUDE})
+    target_link_libraries(${b}_baseline PRIVATE crackle::crackle CLI11::CLI11)
+  endforeach()
+endif()

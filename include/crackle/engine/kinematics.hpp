@@ -18,21 +18,39 @@ struct Kinematics {
     const double* __restrict r;
     const Spin<D>* __restrict w;  // null without rotation
 
-    PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j, double dt) const {
-        PairGeometry<D> g;
+    // Centre distance, normal and gap: all a contact law needs to know that a pair is apart.
+    struct Separation {
+        Vec<D> normal;
+        double distance;
+        double gap;
+    };
+    Separation separation(std::uint32_t i, std::uint32_t j) const {
+        Separation s;
         const Vec<D> dx = x[j] - x[i];
         const double d2 = dx.squaredNorm();
         if (d2 > 0.0) {
             const double inv = 1.0 / std::sqrt(d2);
-            g.distance = d2 * inv;
-            g.normal = dx * inv;
+            s.distance = d2 * inv;
+            s.normal = dx * inv;
         } else {
-            g.distance = 0.0;
-            g.normal = Vec<D>::UnitX();
+            s.distance = 0.0;
+            s.normal = Vec<D>::UnitX();
         }
+        s.gap = s.distance - r[i] - r[j];
+        return s;
+    }
+
+    PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j, double dt) const {
+        return geometry(i, j, dt, separation(i, j));
+    }
+    // The rest of the geometry from a separation already computed (the same numbers).
+    PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j, double dt, const Separation& s) const {
+        PairGeometry<D> g;
+        g.distance = s.distance;
+        g.normal = s.normal;
         g.radius_i = r[i];
         g.radius_j = r[j];
-        g.gap = g.distance - g.radius_i - g.radius_j;
+        g.gap = s.gap;
         g.relative_velocity = v[j] - v[i];
         if constexpr (Rotation) {
             const double li = g.radius_i + 0.5 * g.gap, lj = g.radius_j + 0.5 * g.gap;

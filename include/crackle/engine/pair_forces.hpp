@@ -5,6 +5,9 @@
 //   - scatter_pair_forces: one thread computes each pair and adds it to both particles;
 //   - compute_pair_slots + gather_pair_forces: threads compute into per-pair slots, then each
 //     particle sums its own pairs in that same order.
+// A law that rests when apart (law::rests_when_apart_v) is not called for a pair with gap >= 0:
+// its state is reset here, as the law would, and its zero force is not added (adding +-0 to a
+// sum that starts at +0 never changes it), so results are the same bits as calling it.
 // The threaded pair contain orphaned `omp for` loops: inside a parallel region they share the
 // work; called outside one they run serially.
 #include "crackle/core/error.hpp"
@@ -49,7 +52,14 @@ void scatter_pair_forces(PairSet<Law, D>& set, const Kinematics<D, R>& kin, doub
     for (std::size_t k = 0; k < n; ++k) {
         if (removed[k]) continue;
         const auto i = first[k], j = second[k];
-        const auto g = kin.geometry(i, j, dt);
+        const auto sep = kin.separation(i, j);
+        if constexpr (law::rests_when_apart_v<Law>) {
+            if (sep.gap >= 0.0) {
+                state[k] = typename Law::State{};
+                continue;
+            }
+        }
+        const auto g = kin.geometry(i, j, dt, sep);
         const auto r = law.template compute<D>(g, params[k], state[k]);
         if constexpr (law::can_break_v<Law>) {
             if (r.outcome != PairOutcome::none) [[unlikely]]
@@ -83,7 +93,15 @@ void compute_pair_slots(PairSet<Law, D>& set, const Kinematics<D, R>& kin, doubl
             set.store(k, Vec<D>::Zero(), zero_spin<D>(), zero_spin<D>());
             continue;
         }
-        const auto g = kin.geometry(set.first[k], set.second[k], dt);
+        const auto sep = kin.separation(set.first[k], set.second[k]);
+        if constexpr (law::rests_when_apart_v<Law>) {
+            if (sep.gap >= 0.0) {
+                set.state[k] = typename Law::State{};
+                set.store(k, Vec<D>::Zero(), zero_spin<D>(), zero_spin<D>());
+                continue;
+            }
+        }
+        const auto g = kin.geometry(set.first[k], set.second[k], dt, sep);
         const auto r = set.law.template compute<D>(g, set.params[k], set.state[k]);
         Spin<D> ti = zero_spin<D>(), tj = zero_spin<D>();
         if constexpr (R) pair_torques(g, r, ti, tj);

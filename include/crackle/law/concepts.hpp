@@ -2,9 +2,11 @@
 // What a pair law must provide. A law is a plain struct: its parameters (shared by
 // all pairs, e.g. a material table), a per-pair Params made when the pair is created,
 // a per-pair State that evolves, and one const function turning geometry into force.
-// Two traits are optional, false when a law does not declare them: `produces_torque` (any
-// tangential force or couple) and `can_break` (can report an outcome); read them through
-// law::produces_torque_v<L> and law::can_break_v<L>.
+// Three traits are optional, false when a law does not declare them: `produces_torque` (any
+// tangential force or couple), `can_break` (can report an outcome) and `rests_when_apart`
+// (compute() on a pair with gap >= 0 returns a zero result and sets State to State{}, as a
+// contact law without cohesion does: the engine then skips such a pair after its gap alone);
+// read them through law::produces_torque_v<L>, law::can_break_v<L>, law::rests_when_apart_v<L>.
 #include "crackle/law/pair_types.hpp"
 
 #include <concepts>
@@ -22,6 +24,11 @@ inline constexpr bool can_break_v = false;
 template <class L>
     requires requires { { L::can_break } -> std::convertible_to<bool>; }
 inline constexpr bool can_break_v<L> = L::can_break;
+template <class L>
+inline constexpr bool rests_when_apart_v = false;
+template <class L>
+    requires requires { { L::rests_when_apart } -> std::convertible_to<bool>; }
+inline constexpr bool rests_when_apart_v<L> = L::rests_when_apart;
 }  // namespace law
 
 template <class L, int D>

@@ -26,6 +26,7 @@ struct LinearContact {
     static constexpr PairSource source = PairSource::contacts;
     static constexpr bool produces_torque = true;
     static constexpr bool can_break = false;
+    static constexpr bool rests_when_apart = true;  // compute's first branch: no tension, no memory
     static constexpr const char* name = "linear_contact";
 
     struct Params {

@@ -151,8 +151,11 @@ struct SofteningInterface {
         double fs = s.shear_force - p.ks * g.relative_velocity.dot(t) * g.dt;
         // Only the tensile part of the normal force is limited (compression is a contact's).
         double ft = std::max(fn, 0.0);
-        const double f = std::hypot(ft, fs);
-        const double angle = std::atan2(std::abs(fs), ft);  // 0: pure tension; pi/2: shear or compression
+        // Angle 0: pure tension; pi/2: shear or compression. With no tension and some shear
+        // (ft = 0, fs != 0) hypot and atan2 give exactly |fs| and pi/2: skip the calls.
+        const bool closed = ft == 0.0 && std::abs(fs) > 0.0;
+        const double f = closed ? std::abs(fs) : std::hypot(ft, fs);
+        const double angle = closed ? 0.5 * std::numbers::pi : std::atan2(std::abs(fs), ft);
         const double peak = peak_strength(p, angle);
         const double strength = peak * residual(p, s);
         if (f > strength) {  // Eq 16
