@@ -3,6 +3,7 @@
 // at dt = dt_factor x critical (density scaling above 0.8 x critical, as experiment::TransverseTest).
 //
 //   rve_throughput [--size-um 63] [--seed 1] [--steps 1000] [--repeat 5] [--threads 1,2] [--dt-factor 2]
+//                  [--strain 1e-4]
 //
 // Prints, as medians of the repeats (threads interleaved within each repeat, so ratios come from
 // the same minutes): M particle-steps/s and steps/s per thread count; per-phase critical steps
@@ -23,6 +24,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -186,6 +188,14 @@ int main(int argc, char** argv) {
         fmt::print("crackle rve_throughput: RVE #{} of {:g} um: {} particles ({} fibre), {} matrix + {} fibre bonds, "
                    "{} interface pairs\n", seed, size_um, n.particles, n.fibre_particles, n.matrix_bonds, n.fibre_bonds,
                    n.interface_pairs);
+        const auto& contacts = base.pair_set<law::LinearContact>();
+        std::size_t touching = 0;
+        for (std::size_t k = 0; k < contacts.size(); ++k)
+            touching += base.geometry(contacts.first[k], contacts.second[k]).gap < 0.0;
+        fmt::print("  {} contact pairs, {} of them touching\n", contacts.active_count(), touching);
+        const char* policy = std::getenv("OMP_WAIT_POLICY");
+        fmt::print("  OMP_WAIT_POLICY={} (on a busy machine the default spinning collapses a 2-thread step; "
+                   "set passive)\n", policy ? policy : "(unset)");
         fmt::print("  built in {:.1f} s (packing {} {:.1f} s, bonding {:.1f} s)\n", pack_s + bond_s,
                    cached ? "read from cache" : "made and cached", pack_s, bond_s);
         fmt::print("  critical step {:.4g} s; dt = {:g} x critical = {:.4g} s, density scaling: {} particles, "
@@ -218,6 +228,9 @@ int main(int argc, char** argv) {
                        steps / med, ps / med * 1e-6, median(sec[0]) / med,
                        check[t] == check[0] ? "" : "  RESULTS DIFFER from the first thread count");
         }
+
+        // Sum of the particles' y at the end: equal bits before and after an engine change.
+        fmt::print("  check: sum of y at the end {:.17g} m\n", check[0]);
 
         // Breakdown: one thread, phases timed.
         std::vector<std::array<double, phase_count>> phase_s;
