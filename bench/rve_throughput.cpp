@@ -60,28 +60,35 @@ void load_top_wall(M& m, double strain, std::int64_t steps, double box) {
 }
 
 // ---- per-phase critical steps ---------------------------------------------------------------
+struct GroupStep {
+    double min = INFINITY, median = INFINITY;
+};
 struct PhaseStep {
-    double matrix = INFINITY, fibre = INFINITY, interface = INFINITY;  // min dt_c of each group
+    GroupStep matrix, fibre, interface, wall;  // particles of each group (a particle may be in two)
 };
 
-// dt_c per particle (unscaled masses), grouped: matrix, fibre, and particles with an interface pair.
+// dt_c per particle (unscaled masses), grouped: matrix, fibre, particles with an interface pair,
+// particles touching a wall (candidates).
 PhaseStep phase_steps(M& m) {
     const auto& p = m.particles();
     ParticleStiffness k(p.size());
     m.for_each_pair_set([&](const auto& set) { add_pair_stiffness(set, p.radius, k); });
+    std::vector<std::uint8_t> at_wall(p.size(), 0), at_interface(p.size(), 0);
     for (const auto& w : m.walls())
-        for (const auto i : w.candidates) k.translational[i] += w.stiffness;
+        for (const auto i : w.candidates) k.translational[i] += w.stiffness, at_wall[i] = 1;
     const auto t = TimeStepControl<M::Particles>::particle_steps(p, p.mass, k);
-    std::vector<std::uint8_t> at_interface(p.size(), 0);
     const auto& ifs = m.pair_set<law::SofteningInterface>();
     for (std::size_t q = 0; q < ifs.size(); ++q) at_interface[ifs.first[q]] = at_interface[ifs.second[q]] = 1;
-    PhaseStep s;
+    std::vector<double> matrix, fibre, interface, wall;
     for (std::size_t i = 0; i < p.size(); ++i) {
-        double& group = p.phase[i] == specimen::fibre_phase ? s.fibre : s.matrix;
-        group = std::min(group, t[i]);
-        if (at_interface[i]) s.interface = std::min(s.interface, t[i]);
+        (p.phase[i] == specimen::fibre_phase ? fibre : matrix).push_back(t[i]);
+        if (at_interface[i]) interface.push_back(t[i]);
+        if (at_wall[i]) wall.push_back(t[i]);
     }
-    return s;
+    auto group = [](const std::vector<double>& v) {
+        return v.empty() ? GroupStep{} : GroupStep{*std::min_element(v.begin(), v.end()), median(v)};
+    };
+    return {group(matrix), group(fibre), group(interface), group(wall)};
 }
 
 // ---- the timed step, written out ----------------------------------------------------------
@@ -182,8 +189,6 @@ int main(int argc, char** argv) {
         // Largest mass factor each group needs at this dt (what scale_masses gives its limiting particle).
         const double target = base.dt() / opt.safety;
         auto factor = [&](double t) { return t < target ? (target / t) * (target / t) : 1.0; };
-        const double matrix_factor = factor(before.matrix), fibre_factor = factor(before.fibre),
-                     interface_factor = factor(before.interface);
         const auto& n = rve.counts;
         fmt::print("crackle rve_throughput: RVE #{} of {:g} um: {} particles ({} fibre), {} matrix + {} fibre bonds, "
                    "{} interface pairs\n", seed, size_um, n.particles, n.fibre_particles, n.matrix_bonds, n.fibre_bonds,
@@ -201,9 +206,11 @@ int main(int argc, char** argv) {
         fmt::print("  critical step {:.4g} s; dt = {:g} x critical = {:.4g} s, density scaling: {} particles, "
                    "mass factor mean {:.3f}, max {:.3f}\n", crit, dt_factor, ts.dt, ts.scaled_particles,
                    ts.mean_mass_factor, ts.max_mass_factor);
-        fmt::print("  dt_c per group (Eq 27, true masses): matrix {:.4g} s, fibre {:.4g} s, interface particles {:.4g} s; "
-                   "mass factor at this dt: matrix {:.3f}, fibre {:.3f}, interface {:.3f}\n", before.matrix, before.fibre,
-                   before.interface, matrix_factor, fibre_factor, interface_factor);
+        fmt::print("  dt_c per group (Eq 27, true masses; smallest / median) and the largest mass factor dt asks:\n");
+        for (const auto& [name, g] : {std::pair{"matrix", before.matrix}, std::pair{"fibre", before.fibre},
+                                      std::pair{"interface particles", before.interface},
+                                      std::pair{"wall particles", before.wall}})
+            fmt::print("    {:20s} {:.4g} s / {:.4g} s, mass factor {:.3f}\n", name, g.min, g.median, factor(g.min));
 
         // Whole steps through Model::step, thread counts interleaved within each repeat.
         std::vector<std::vector<double>> sec(threads.size());
