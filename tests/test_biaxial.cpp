@@ -36,11 +36,12 @@ LatticeModel lattice() {
     return m;
 }
 
-BiaxialResult run(BiaxialPath path, double target = 0.0) {
+BiaxialResult run(BiaxialPath path, double target = 0.0, bool pure_shear = true) {
     auto m = lattice();
     BiaxialTest t;
     t.path = path;
     t.target = target;
+    t.pure_shear = pure_shear;
     t.strain_per_transit = 2e-4;
     auto r = run_biaxial_test(m, t);
     MESSAGE(std::string(to_string(path)) << " target " << target << ": peak sigma22 " << r.peak.sigma22 * 1e-6
@@ -67,7 +68,8 @@ TEST_CASE("biaxial: uniaxial points on their axes, paths A and B hold their prel
     CHECK(c1.peak.tau23 == 0.0);  // the shear direction is free: no force along it
     CHECK(c1.strength == doctest::Approx(c1.peak.sigma22));
     CHECK(c2.peak.tau23 > 5e6);
-    MESSAGE("C2's fixed normal reacts with sigma22 " << c2.peak.sigma22 << " Pa at the peak");
+    // Pure shear: the normal servo keeps sigma22 near 0 where fixed edges react (below).
+    CHECK(std::abs(c2.peak.sigma22) < 0.05 * c2.peak.tau23);
     CHECK(c3.peak.sigma22 < -5e6);
     CHECK(c3.strength == doctest::Approx(-c3.peak.sigma22));
 
@@ -79,7 +81,7 @@ TEST_CASE("biaxial: uniaxial points on their axes, paths A and B hold their prel
     CHECK(criteria::puck_search(s, {c3.peak.sigma22, 0.0}).exposure == doctest::Approx(1.0).epsilon(1e-3));
 
     // Path A: the held shear is carried by the pairs within 5 % while the tension rises to failure.
-    const double tau = 0.25 * c2.strength;
+    const double tau = 0.6 * c2.strength;  // about 7.7 MPa: the reaction's noise is about 0.4 MPa, so lower targets read > 5 %
     const auto a = run(BiaxialPath::path_a, tau);
     CHECK(a.complete);
     REQUIRE(a.held.records > 10);
@@ -97,6 +99,23 @@ TEST_CASE("biaxial: uniaxial points on their axes, paths A and B hold their prel
     CHECK(b.held.worst_relative() < 0.05);
     CHECK(b.peak.sigma22 == doctest::Approx(-sigma).epsilon(0.05));
     CHECK(b.peak.tau23 > 0.2 * c2.strength);
+}
+
+TEST_CASE("biaxial: C2 with the edges' normal fixed reacts in sigma22; servoed it stays near 0 throughout") {
+    const auto fixed = run(BiaxialPath::shear, 0.0, false);
+    const auto servo = run(BiaxialPath::shear, 0.0, true);
+    CHECK(fixed.complete);
+    CHECK(servo.complete);
+    MESSAGE("fixed: tau23 " << fixed.peak.tau23 << " Pa with sigma22 " << fixed.peak.sigma22 << "; servo: tau23 "
+                            << servo.peak.tau23 << " with sigma22 " << servo.peak.sigma22);
+    CHECK(std::abs(fixed.peak.sigma22) > 0.2 * fixed.peak.tau23);
+    // Every record up to the peak (start-up wave included): |sigma22| within 10 % of the peak tau23.
+    const auto& st = servo.stages.back();
+    double worst = 0.0;
+    for (std::size_t i = servo.stages.front().first_record + 1; i <= st.peak_record; ++i)
+        worst = std::max(worst, std::abs(servo.records.at(i, "sigma22_Pa")));
+    MESSAGE("servo: largest |sigma22| up to the peak " << worst << " Pa");
+    CHECK(worst < 0.10 * servo.peak.tau23);
 }
 
 TEST_CASE("biaxial: proportional loading keeps its stress ratio") {

@@ -123,6 +123,17 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
         ratio_servo = std::make_unique<RatioServo<M>>(edges, sigma22, opt.target, opt.wave_modulus, opt.servo_alpha,
                                                       opt.servo_speed_factor * v);
 
+    // Pure shear (C2): sigma22 held at 0 by the edges' normal speed. Path A's shear stage keeps
+    // the normal fixed: its held forces are taken from the pairs at one step, and a servo still
+    // moving the edges then left them 13 % off their target on the test lattice (5 % fixed).
+    const bool servo_normal = opt.pure_shear && opt.path == shear;
+    NormalServo<M> normal_servo(edges, 0.0, opt.wave_modulus, opt.normal_servo_transits * r.loaded_length / r.wave_speed,
+                                opt.servo_speed_factor * v);
+    auto hold_edges_normal = [&] {
+        if (servo_normal) normal_servo.start();
+        else edges.drive_normal(0.0);
+    };
+
     r.critical_dt = model.critical_time_step().dt;
     model.set_time_step(opt.dt_factor * r.critical_dt, {0.8, true});
     const double steps_per_strain = 1.0 / (r.strain_rate * model.dt());
@@ -159,14 +170,14 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     const auto soft = static_cast<std::int64_t>(opt.soft_start_transits * opt.strain_per_transit * steps_per_strain);
     std::function<void(double)> drive_last;
     switch (opt.path) {
-        case shear: drive_last = [&](double s) { edges.drive_shear(s), edges.drive_normal(0.0); }; break;
+        // The edges' normal is driven while they shear (paper 4.3): free, the edge couple would
+        // turn the RVE instead of shearing it. Path B leaves it free: its platens hold x.
+        case shear: drive_last = [&](double s) { edges.drive_shear(s), hold_edges_normal(); }; break;
         case path_b: drive_last = [&](double s) { edges.drive_shear(s); }; break;
-        // The edges' normal is held fixed while they shear (paper 4.3): free, the edge couple
-        // would turn the RVE instead of shearing it.
         case compression: drive_last = [&](double s) { platens->set_wall_speed(s); }; break;
         default: drive_last = [&](double s) { edges.drive_normal(sign * s); }; break;
     }
-    SoftStart<M> start_last(drive_last, v, soft), start_shear([&](double s) { edges.drive_shear(s), edges.drive_normal(0.0); }, v, soft);
+    SoftStart<M> start_last(drive_last, v, soft), start_shear([&](double s) { edges.drive_shear(s), hold_edges_normal(); }, v, soft);
     if (opt.path == path_a) stages.front().begin = [&](M&) { start_shear.start(); };
     stages.push_back({"ramp", rel, {.target_strain = arm, .record_every = pace}, [&, offset, raw = last.strain](M&) {
                           *offset = raw();
@@ -180,7 +191,7 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
                        .post_peak_records = opt.path == path_a ? 1 : 3, .record_every = pace},
                       {}});
 
-    std::vector<protocol::Loading<M>*> loadings{&start_shear, &start_last, &edges};
+    std::vector<protocol::Loading<M>*> loadings{&start_shear, &start_last, &normal_servo, &edges};
     if (platens) loadings.push_back(platens.get());
     if (ratio_servo) loadings.push_back(ratio_servo.get());
     loadings.push_back(&stress_columns);

@@ -7,6 +7,13 @@
 //    edge separation), so with a shear stiffness of E_ref the error would shrink by alpha per
 //    step; E_ref (the wave modulus) is above the RVE's shear stiffness, so the servo
 //    under-corrects and converges instead of overshooting.
+//  - NormalServo: pure edge shear. The edges' normal stays velocity-driven (so the edges move
+//    as rigid lines and the RVE cannot turn), at the speed that keeps sigma22 at a target (0 for
+//    C2): v = (target - sigma22) s / (2 E_ref tau), capped at max_speed. A speed v changes the
+//    normal strain at 2 v / s, so with a modulus E_ref the error decays with the time constant
+//    tau; tau is a few wave transits, longer than the time the RVE takes to feel the edges move,
+//    so the loop does not ring. Without it the fixed edges confine the dilatancy of the shear
+//    band: on a 25 um RVE sigma22 reached -52 MPa at 2 % shear (docs/modelling_choices.md).
 //  - SoftStart: brings a drive up to its speed linearly over a number of steps, so that a
 //    boundary set moving at once does not send an impact wave (stress rho c v) through the RVE,
 //    which reads as a peak and trips the 20 % drop rule.
@@ -20,6 +27,7 @@
 #include <cmath>
 #include <functional>
 #include <utility>
+#include <vector>
 
 namespace crackle::experiment {
 
@@ -52,6 +60,40 @@ private:
     protocol::Edges<M>& edges_;
     std::function<double()> sigma22_;
     double ratio_, stiffness_, alpha_, max_speed_;
+    double speed_ = 0.0;
+    bool active_ = false;
+};
+
+template <class M>
+class NormalServo : public protocol::Loading<M> {
+public:
+    NormalServo(protocol::Edges<M>& edges, double target, double stiffness, double time_constant, double max_speed)
+        : edges_(edges), target_(require_finite("normal servo target sigma22 (Pa)", target)), stiffness_(stiffness),
+          tau_(time_constant), max_speed_(max_speed) {
+        require_positive("normal servo stiffness (Pa)", stiffness_);
+        require_positive("normal servo time constant (s)", tau_);
+        require_positive("normal servo max_speed (m/s)", max_speed_);
+    }
+    void start() { active_ = true; }
+    void stop() { active_ = false; }
+    double speed() const { return speed_; }
+
+    void before_step(M&) override {
+        if (!active_) return;
+        const double gain = edges_.separation() / (2.0 * stiffness_ * tau_);
+        speed_ = std::clamp(gain * (target_ - edges_.normal_stress()), -max_speed_, max_speed_);
+        edges_.drive_normal(speed_);
+    }
+    std::vector<double> saved_state() const override { return {active_ ? 1.0 : 0.0, speed_}; }
+    void restore_saved_state(const std::vector<double>& v) override {
+        if (v.size() != 2) throw InvalidArgument(fmt::format("normal servo: checkpoint state of {} values, not 2", v.size()));
+        active_ = v[0] != 0.0, speed_ = v[1];
+    }
+    void columns(const M&, protocol::RecordRow& row) const override { row.add("normal_servo_speed_m_s", speed_); }
+
+private:
+    protocol::Edges<M>& edges_;
+    double target_, stiffness_, tau_, max_speed_;
     double speed_ = 0.0;
     bool active_ = false;
 };

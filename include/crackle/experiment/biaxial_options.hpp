@@ -79,6 +79,11 @@ struct BiaxialTest {
     double arm_transits = 5.0;         // the drop rule is armed after this many transits of the last load
     double servo_alpha = 0.5;          // path_b and proportional: relaxation factor of the servo
     double servo_speed_factor = 2.0;   // the servo's speed cap, x the loading speed
+    // C2: the edges' normal servoed to sigma22 = 0 (pure shear, the C2 point on the tau23
+    // axis); false: fixed, as the paper's boundary particles driven at a constant velocity
+    // (the shear band's dilatancy then loads sigma22 in compression). Path A fixes it.
+    bool pure_shear = true;
+    double normal_servo_transits = 0.5;  // the normal servo's time constant in wave transits
     std::int64_t records = 500;        // records aimed at per stage (up to max_strain)
     double step_limit = 5e8;
     double band_width = 0.0;           // m, of the crack band; 0: two mean radii
@@ -105,6 +110,7 @@ inline void validate(const BiaxialTest& t) {
     require_non_negative("max_strain", t.max_strain);
     require_non_negative("soft_start_transits", t.soft_start_transits);
     require_non_negative("arm_transits", t.arm_transits);
+    require_positive("normal_servo_transits", t.normal_servo_transits);
     require_in_range("servo_alpha", t.servo_alpha, 1e-6, 1.0);
     require_in_range("servo_speed_factor", t.servo_speed_factor, 1.0, 1e3);
     if (t.records < 10) throw_invalid("records", static_cast<double>(t.records), "must be >= 10");
