@@ -3,6 +3,8 @@
 // adaptive rate's elastic rate, experiment/rate_control.hpp; 0 or absent: constant); one line per run:
 //   kind size seed strain_per_transit dt_factor steps wall_s strength_MPa strain_at_peak modulus_GPa ...
 //   rve_convergence --size-um 30 --kind compression --runs 2e-5:1 --runs 6.67e-6:0.5 --runs 1e-5:2:1e-4
+// Materials as the examples (--parameters, --sigma0; examples/support/materials.hpp), named on stderr.
+#include "../examples/support/materials.hpp"
 #include "crackle/experiment/transverse_test.hpp"
 #include "crackle/specimen/rve.hpp"
 
@@ -25,6 +27,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> runs{"2e-5:1"};
     std::string csv;
     double porosity = 0.17;
+    examples::MaterialsOptions materials;
+    examples::add_materials_options(app, materials);
     app.add_option("--size-um", size_um, "RVE side (um)")->capture_default_str();
     app.add_option("--seed", seed, "RVE number")->capture_default_str();
     app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
@@ -39,7 +43,9 @@ int main(int argc, char** argv) {
         spec.seed = seed;
         spec.packing.porosity = porosity;
         spec.packing.threads = spec.bonding.threads = threads;
+        examples::apply_materials(materials, spec);
         const specimen::Rve rve = specimen::make_rve(spec);
+        std::fprintf(stderr, "rve_convergence: %s; %zu bonds\n", examples::materials_text(spec).c_str(), rve.bonding.bonds);
         std::printf("kind,size_um,seed,particles,strain_per_transit,dt_factor,steps,wall_s,strength_MPa,strain_at_peak,"
                     "failure_strain,modulus_GPa,dt_s,density_scaled,max_mass_factor,crack_angle_peak_deg,release_events,complete,"
                     "fast_per_transit,switch_strain,switch_by_damage\n");

@@ -6,12 +6,16 @@
 //   envelope.csv, criteria.csv (Hashin, Puck from this run's Yt, Yc, St, p 0.22), envelope.svg,
 //   debonds.svg, matrix_cracks.svg (+png), summary.json, the sweep's table.csv, and per case
 //   DIR/<case>/ summary.json, curve.csv, damage.svg.
+// RVEs from the calibrated materials (--parameters, default data/parameters) with sigma_0
+// (--sigma0, default 1 MPa) installed before bonding; settings.txt names both files and their
+// digests, so a rerun into the same folder with other materials is refused.
 //   biaxial_envelope --quick --out out/envelope_quick          (30 um RVE #1, 7 points)
 //   biaxial_envelope --paper --seeds 3 --out out/envelope      (63 um RVEs #1-#3, 13 points each)
 #include "crackle/experiment/envelope_case.hpp"
 #include "crackle/experiment/envelope_sweep.hpp"
 
 #include "support/cli.hpp"
+#include "support/materials.hpp"
 #include "support/run.hpp"
 
 #include <chrono>
@@ -24,19 +28,26 @@ namespace {
 struct Settings {
     double size_um = 30.0, rate = 2e-4, dt_factor = 2.0;
     std::uint64_t seed = 1, seeds = 1;
-    std::string text() const { return fmt::format("size_um {} rate {} dt_factor {} seed {} seeds {}", size_um, rate, dt_factor, seed, seeds); }
+    examples::MaterialsOptions materials;
+    // With the materials' files and digests: a rerun with other materials is refused too.
+    std::string text(const specimen::RveSpec& spec) const {
+        return fmt::format("size_um {} rate {} dt_factor {} seed {} seeds {} {}", size_um, rate, dt_factor, seed, seeds,
+                           examples::materials_text(spec));
+    }
 };
 
 void add_settings(CLI::App& app, Settings& s) {
     app.add_option("--size-um", s.size_um, "side of the square RVE (um)")->check(examples::number_in(10.0, 200.0));
     app.add_option("--rate", s.rate, "loading rate: strain per elastic wave transit")->check(examples::number_in(1e-7, 1e-2));
     app.add_option("--dt-factor", s.dt_factor, "time step / critical (density scaling above 0.8)")->check(examples::number_in(0.05, 4.0));
+    examples::add_materials_options(app, s.materials);
 }
 
 specimen::RveSpec rve_spec(const Settings& s, std::uint64_t seed) {
     specimen::RveSpec spec;
     spec.box = s.size_um * 1e-6, spec.seed = seed;
     spec.packing.porosity = 0.17;  // docs/rve_experiments.md: at 0.16 the packing walls lock in ~59 MPa
+    examples::apply_materials(s.materials, spec);
     return spec;
 }
 
@@ -59,10 +70,12 @@ int run_case(std::vector<std::string> args) {
     return examples::run_main(static_cast<int>(argv.size()), argv.data(), app, [&] {
         c.path = parse_biaxial_path(path);
         // The sweep owns the case folder (its log.txt is there already): no RunFolder here.
-        auto rve = specimen::make_rve(rve_spec(s, c.seed));
+        const auto spec = rve_spec(s, c.seed);
+        auto rve = specimen::make_rve(spec);
         rve.model.set_threads(threads);
         const auto r = run_envelope_case(rve, c, {.strain_per_transit = s.rate, .dt_factor = s.dt_factor}, out);
-        const auto js = envelope_case_summary(r);
+        auto js = envelope_case_summary(r);
+        examples::set_materials_summary(js, spec, rve);
         js.write(std::filesystem::path(out) / "summary.json");
         fmt::print("{}: sigma22 {:.2f} MPa, tau23 {:.2f} MPa, {} steps, {:.1f} s\n", c.id, r.point.sigma22 * 1e-6,
                    r.point.tau23 * 1e-6, r.result.steps, r.result.wall_seconds);
@@ -93,14 +106,19 @@ int main(int argc, char** argv) {
         if (app.count("--size-um") == 0) s.size_um = paper ? 63.0 : tiny ? 15.0 : 30.0;
         if (app.count("--rate") == 0 && paper) s.rate = 5e-5;  // slower: docs/rve_experiments.md, 12 % per 3x in rate
         s.seed = c.seed;
+        // Resolved once here (a bad folder is refused before any case runs); the cases get it absolute.
+        s.materials.parameters = std::filesystem::absolute(s.materials.dir()).lexically_normal().string();
+        const auto spec = rve_spec(s, s.seed);
         const auto t0 = std::chrono::steady_clock::now();
         const std::filesystem::path dir = c.out;
-        claim_envelope_folder(dir, s.text());
+        claim_envelope_folder(dir, s.text(spec));
         auto args_of = [&](const EnvelopeCase& e) {
             return std::vector<std::string>{"--id", e.id, "--path", to_string(e.path), "--target", fmt::format("{}", e.target),
                                             "--fraction", fmt::format("{}", e.fraction), "--seed", std::to_string(e.seed),
                                             "--size-um", fmt::format("{}", s.size_um), "--rate", fmt::format("{}", s.rate),
-                                            "--dt-factor", fmt::format("{}", s.dt_factor), "--out", "{out}"};
+                                            "--dt-factor", fmt::format("{}", s.dt_factor), "--parameters",
+                                            s.materials.parameters, "--sigma0", fmt::format("{}", s.materials.sigma0),
+                                            "--out", "{out}"};
         };
         sweep::Options opt;
         opt.workers = workers;
@@ -112,6 +130,8 @@ int main(int argc, char** argv) {
         auto& [pts, problems, cases] = env;
         io::JsonSummary js;
         js.set("cases", cases).set("points", pts.size()).set("size_um", s.size_um).set("seeds", s.seeds);
+        js.set("matrix_file", spec.materials.matrix_file).set("fibre_file", spec.materials.fibre_file);
+        js.set("sigma0_Pa", s.materials.sigma0);
         if (std::any_of(pts.begin(), pts.end(), [](const EnvelopePoint& p) { return p.uniaxial(); })) try {
                 const auto st = uniaxial_strengths(pts);
                 js.set("Yt_Pa", st.Yt).set("Yc_Pa", st.Yc).set("St_Pa", st.St);

@@ -3,7 +3,8 @@
 // matrix shear modulus from a fibre-free RVE, damage counts that never decrease, bad input.
 // RVEs are 15 um at V_f 0.4 (two or three fibres, ~850 particles) so that each run takes seconds;
 // the packing porosity is 0.17 (docs/rve_experiments.md: at 0.16 the locked-in packing stress
-// breaks interfaces when the walls go).
+// breaks interfaces when the walls go). Materials as the examples build them: the shipped
+// calibration (data/parameters) with sigma_0 = 1 MPa installed before bonding.
 #include "crackle/experiment/transverse_test.hpp"
 #include "crackle/specimen/rve.hpp"
 
@@ -25,6 +26,8 @@ RveSpec small(std::uint64_t seed = 1) {
     s.volume_fraction = 0.4;
     s.seed = seed;
     s.packing.porosity = 0.17;
+    s.materials = shipped_rve_materials();
+    s.bonding.installed.target = 1e6;
     return s;
 }
 
@@ -51,10 +54,11 @@ TEST_CASE("rve compression: a seeded RVE fails with the strength and modulus it 
     const auto& r = compression1();
     REQUIRE(r.complete);
     CHECK(r.removed_walls == 4);
-    // Pinned from this run (2e-4 per transit, dt 2 x critical). The tolerance is a regression
+    // Pinned from this run (2e-4 per transit, dt 2 x critical) on the calibrated materials with
+    // sigma_0 1 MPa (Table 2 placeholders gave 94.05 MPa, 8.727 GPa). The tolerance is a regression
     // band, not physics: 3 % admits a change of record spacing or summation order, not of a law.
-    CHECK(r.curve.strength == doctest::Approx(94.05e6).epsilon(0.03));
-    CHECK(r.curve.modulus == doctest::Approx(8.727e9).epsilon(0.03));
+    CHECK(r.curve.strength == doctest::Approx(106.56e6).epsilon(0.03));
+    CHECK(r.curve.modulus == doctest::Approx(6.913e9).epsilon(0.03));
     CHECK(r.curve.strain_at_peak > 0.0);
     CHECK(r.curve.failure_strain > r.curve.strain_at_peak);
     // The failure record really lies 20 % below the peak, and none before it after the peak.
@@ -122,8 +126,8 @@ RveModel matrix_only(double width, double height, std::uint64_t seed) {
     RveModel m = make_rve_model(spec.materials);
     add_packing(m, packing, [&](std::uint16_t) { return spec.materials.matrix.density; },
                 wall_stiffness(spec.bonding, spec.materials.matrix));
-    settle(m, spec.bonding, nullptr, "unbonded matrix sample");
     BondingReport rep;
+    presettle_and_install(m, width, height, spec.bonding, rep.installed, "unbonded matrix sample");
     bond_settled(m, width, height, spec.bonding, [&](std::uint32_t i, std::uint32_t j) { m.bond<law::ParallelBond>(i, j); },
                  rep);
     return m;
@@ -154,19 +158,21 @@ MatrixModuli matrix_moduli(const RveModel& sample) {
 
 // The shear fix: with the edges' x free (drive_shear alone, before the fix) the block took the
 // imposed shear as a rigid rotation and the square sample read G = 0.20 GPa, 13 % of
-// E / (2 (1 + nu)). Held, it reads 71 % (square) and 76 % (15 x 30 um). What remains is not the
+// E / (2 (1 + nu)). Held, it reads 63 % (square) and 71 % (15 x 30 um) on the calibrated matrix
+// (71 and 76 % on Table 2's placeholder matrix). What remains is not the
 // protocol's rotation: free top and bottom (O(W / H): -6 % at H / W = 2.9 on a lattice,
 // test_loading_edges) and the packing being bimodular - contacts push but do not pull, so the
 // same square driven by its edges reads E 3.83 GPa in tension and 4.77 in compression (y held),
 // and simple shear stretches half its pairs while E here comes from compression
-// (docs/rve_experiments.md). Bounds: 0.65-1.0 of G_iso, the taller sample no lower.
+// (docs/rve_experiments.md). Bounds: 0.55-1.0 of G_iso (the free rotation read 0.13), the
+// taller sample no lower.
 TEST_CASE("rve shear: a fibre-free RVE gives the matrix shear modulus, closer on a taller sample") {
     const auto square = matrix_moduli(matrix_only(15e-6, 15e-6, 2));
     const auto tall = matrix_moduli(matrix_only(15e-6, 30e-6, 2));
     MESSAGE("square E ", square.e, " nu ", square.nu, " G ", square.g, " G_iso ", square.g_iso());
     MESSAGE("tall   E ", tall.e, " nu ", tall.nu, " G ", tall.g, " G_iso ", tall.g_iso());
     for (const auto* m : {&square, &tall}) {
-        CHECK(m->g > 0.65 * m->g_iso());
+        CHECK(m->g > 0.55 * m->g_iso());
         CHECK(m->g < 1.0 * m->g_iso());
     }
     CHECK(tall.g / tall.g_iso() > square.g / square.g_iso());

@@ -6,8 +6,10 @@
 //   damage_counts.csv     strain, stress, debonds, matrix tensile / shear cracks, fibre breaks
 //   damage_map_<e>pct.svg damage maps at the --maps-at strains, and damage_map_final.svg
 //   frames.pvd + frames_NNNNNN.vtp  VTK frames every --frame-strain
-//   summary.json          flat: strength_Pa, strain_at_peak, failure_strain, E_Pa or G_Pa, ...
+//   summary.json          flat: strength_Pa, strain_at_peak, failure_strain, E_Pa or G_Pa, ...,
+//                         matrix_file, fibre_file, sigma0_Pa (materials.hpp)
 #include "cli.hpp"
+#include "materials.hpp"
 #include "pictures.hpp"
 #include "run.hpp"
 
@@ -26,6 +28,7 @@ namespace examples {
 
 struct TransverseCli {
     CommonOptions common;
+    MaterialsOptions materials{};
     double size_um = 63.0, vf = 0.6, porosity = 0.17, frame_strain = 1e-3, max_strain = 0.0;
     crackle::experiment::TransverseTest<crackle::specimen::RveModel> test{};
 };
@@ -51,6 +54,7 @@ inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
         ->capture_default_str();
     app.add_option("--max-strain", o.max_strain, "give up here (0: 0.05 compression, 0.08 shear)")
         ->check(number_in(0.0, 0.5))->capture_default_str();
+    add_materials_options(app, o.materials);
     add_common_options(app, o.common);
     app.get_option("--seed")->description("RVE number k: fibre layout and packing from seed k");
 }
@@ -76,8 +80,10 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     spec.box = o.size_um * 1e-6, spec.volume_fraction = o.vf, spec.seed = o.common.seed;
     spec.packing.porosity = o.porosity;
     spec.packing.threads = spec.bonding.threads = o.common.threads;
+    apply_materials(o.materials, spec);  // before the run folder: a bad --parameters leaves no folder behind
     io::RunFolder run(o.common.out, app.get_name());
-    fmt::print("RVE #{}: {:g} um, V_f {:g}: packing, bonding...\n", o.common.seed, o.size_um, o.vf);
+    fmt::print("RVE #{}: {:g} um, V_f {:g}, sigma0 {:g} Pa: packing, bonding...\n", o.common.seed, o.size_um, o.vf,
+               o.materials.sigma0);
     auto rve = specimen::make_rve(spec);
     rve.model.set_threads(o.common.threads);
 
@@ -148,7 +154,7 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     js.set("damping", t.damping).set("max_mass_factor", r.max_mass_factor).set("quasi_static", r.quasi_static);
     js.set("release_events", r.release_events).set("size_um", o.size_um).set("vf", o.vf).set("seed", o.common.seed);
     js.set("porosity", o.porosity).set("threads", o.common.threads).set("wall_s", r.wall_seconds);
-    js.set("parameters", "built-in (specimen::RveMaterials defaults)");
+    set_materials_summary(js, spec, rve);
     std::vector<std::string> problems;
     if (!r.target_reached) problems.push_back(fmt::format("stopped at the step limit after {} steps", r.steps));
     else if (!r.failed)

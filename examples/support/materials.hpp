@@ -1,0 +1,68 @@
+#pragma once
+// The RVE materials options every RVE program shares (transverse_*, biaxial_envelope,
+// bench/rve_convergence): --parameters DIR (matrix.json and fibre.json of a finished calibration
+// run; default the shipped data/parameters) and --sigma0 PA (stress installed on the packing
+// walls before bonding, as make_rve; 0 = as packed). What they resolve to goes into each run's
+// summary.json and, for a sweep, into the text that identifies its settings.
+#include "cli.hpp"
+
+#include "crackle/io/file.hpp"
+#include "crackle/io/json.hpp"
+#include "crackle/specimen/rve.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace examples {
+
+struct MaterialsOptions {
+    std::string parameters;  // empty: specimen::default_parameters_dir()
+    double sigma0 = 1e6;     // Pa; 1 MPa as make_rve and the calibration (protocol/calibration.hpp)
+
+    std::filesystem::path dir() const {
+        return parameters.empty() ? crackle::specimen::default_parameters_dir() : std::filesystem::path(parameters);
+    }
+};
+
+inline void add_materials_options(CLI::App& app, MaterialsOptions& o) {
+    app.add_option("--parameters", o.parameters, "folder of matrix.json and fibre.json (a finished calibration run "
+                                                 "folder); default: the shipped data/parameters")
+        ->check(CLI::ExistingDirectory);
+    app.add_option("--sigma0", o.sigma0, "isotropic stress (Pa) installed on the packing walls before bonding; 0: as packed")
+        ->check(number_in(0.0))->capture_default_str();
+}
+
+// The calibrated materials and sigma_0 into `spec` (errors name the folder, file and key).
+inline void apply_materials(const MaterialsOptions& o, crackle::specimen::RveSpec& spec) {
+    spec.materials = crackle::specimen::rve_materials_from(o.dir());
+    spec.bonding.installed.target = o.sigma0;
+}
+
+// FNV-1a of a file's bytes: a sweep folder's settings then change when the files do, even in
+// the same folder (a recalibration), not only when the folder's name does.
+inline std::uint64_t file_digest(const std::string& path) {
+    std::uint64_t h = 14695981039346656037ull;
+    for (const unsigned char c : crackle::io::read_text_file(path)) h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+// "matrix FILE (digest) fibre FILE (digest) sigma0 PA", of materials resolved by apply_materials.
+inline std::string materials_text(const crackle::specimen::RveSpec& spec) {
+    const auto& m = spec.materials;
+    return fmt::format("matrix_file {} ({:016x}) fibre_file {} ({:016x}) sigma0 {}", m.matrix_file,
+                       file_digest(m.matrix_file), m.fibre_file, file_digest(m.fibre_file), spec.bonding.installed.target);
+}
+
+// What the RVE was built from and what the installation did, for a run's summary.json.
+inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::specimen::RveSpec& spec,
+                                  const crackle::specimen::Rve& rve) {
+    js.set("matrix_file", spec.materials.matrix_file).set("fibre_file", spec.materials.fibre_file);
+    js.set("sigma0_Pa", spec.bonding.installed.target);
+    js.set("wall_stress_before_Pa", rve.bonding.installed.before).set("wall_stress_after_Pa", rve.bonding.installed.after);
+    js.set("install_radius_factor", rve.bonding.installed.radius_factor);
+    js.set("matrix_bonds", rve.counts.matrix_bonds).set("fibre_bonds", rve.counts.fibre_bonds);
+    js.set("interface_pairs", rve.counts.interface_pairs).set("extra_bonds", rve.bonding.extra_bonds);
+}
+
+}  // namespace examples
