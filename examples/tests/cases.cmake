@@ -92,6 +92,15 @@ crackle_example_test(shear_fast_inf transverse_shear EXIT nonzero EXPECT "--fast
 crackle_example_test(compression_not_failed transverse_compression EXIT 2 EXPECT "final failure" "--max-strain"
                      ARGS --size-um 15 --vf 0.4 --strain-per-transit 2e-4 --max-strain 0.004 --threads 1 --quiet
                           --out %WORK%/out)
+# RVE materials (examples/support/materials.hpp): bad sigma_0 and parameter folders refused by name.
+crackle_example_test(compression_sigma0_nan transverse_compression EXIT nonzero EXPECT "--sigma0" "nan"
+                     ARGS --sigma0 nan --out %WORK%/out)
+crackle_example_test(shear_sigma0_negative transverse_shear EXIT nonzero EXPECT "--sigma0" "-1"
+                     ARGS --sigma0 -1 --out %WORK%/out)
+crackle_example_test(compression_parameters_missing transverse_compression EXIT nonzero EXPECT "--parameters" "%WORK%/none"
+                     ARGS --parameters %WORK%/none --out %WORK%/out)
+crackle_example_test(shear_parameters_unfinished transverse_shear EXIT 1 EXPECT "not a finished run" "%WORK%/unfinished"
+                     SETUP unfinished_run ARGS --parameters %WORK%/unfinished --out %WORK%/out)
 
 # A good run: exit 0, the documented summary keys, complete: true, no marker left.
 crackle_example_test(lattice_small lattice_compression EXIT 0 EXPECT "wrote" NO_ROW
@@ -120,6 +129,7 @@ foreach(kind IN ITEMS compression shear)
   crackle_example_test(transverse_${kind}_small transverse_${kind} EXIT 0 EXPECT "wrote" NO_ROW
                        SUMMARY strength_Pa strain_at_peak failure_strain ${modulus} crack_angle_deg debonds
                                matrix_cracks fibre_breaks particles steps dt_s strain_per_transit wall_s
+                               matrix_file fibre_file sigma0_Pa
                        ARGS --size-um 15 --vf 0.4 --strain-per-transit 2e-4 --frame-strain 0.01 --threads 1 --quiet
                             --out %WORK%/out)
 endforeach()
@@ -133,8 +143,12 @@ if(TARGET biaxial_envelope)
                        ARGS --size-um 1e4 --out %WORK%/out)
   crackle_example_test(envelope_quick_and_paper biaxial_envelope EXIT 1 EXPECT "--quick, --paper"
                        ARGS --quick --paper --out %WORK%/out)
+  crackle_example_test(envelope_sigma0_inf biaxial_envelope EXIT nonzero EXPECT "--sigma0" "inf"
+                       ARGS --sigma0 inf --out %WORK%/out)
+  crackle_example_test(envelope_parameters_unfinished biaxial_envelope EXIT 1 EXPECT "not a finished run"
+                       "%WORK%/unfinished" SETUP unfinished_run ARGS --parameters %WORK%/unfinished --out %WORK%/out)
   crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "5 of 5 cases" NO_ROW TIMEOUT 400
-                       SUMMARY cases Yt_Pa Yc_Pa St_Pa wall_s
+                       SUMMARY cases Yt_Pa Yc_Pa St_Pa wall_s matrix_file fibre_file sigma0_Pa
                        FILES envelope.csv criteria.csv envelope.svg debonds.svg matrix_cracks.svg table.csv
                              s1_C1/summary.json s1_C1/curve.csv s1_C1/damage.svg s1_A0.3/curve.csv s1_B0.3/damage.svg
                        ARGS --tiny --workers 2 --quiet --out %WORK%/out)
