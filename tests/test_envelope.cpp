@@ -2,15 +2,21 @@
 // test_biaxial.cpp (seconds): the plan places the intermediate points between the uniaxial
 // ones; a point survives its trip through summary.json; the strengths come from the right
 // cases, so that the criteria pass through the lattice's own C1, C2, C3 (exposure 1); a
-// path-B point placed by the plan holds its sigma22; the pictures name what they show.
+// path-B point placed by the plan holds its sigma22; the pictures name what they show; an
+// envelope folder refuses a rerun with other RVE materials.
 #include "test_support.hpp"
+#include "../examples/support/materials.hpp"
 
 #include "crackle/experiment/biaxial.hpp"
 #include "crackle/experiment/envelope_plot.hpp"
+#include "crackle/experiment/envelope_sweep.hpp"
 #include "crackle/specimen/hex_lattice.hpp"
 
 #include <doctest/doctest.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -116,4 +122,32 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
     CHECK(chart.find("s1_B0.3") != std::string::npos);
     CHECK(chart.find("&lt;per case&gt;") != std::string::npos);
     CHECK(chart.find(fmt::format(">{}<", pb.matrix_cracks)) != std::string::npos);
+}
+
+// biaxial_envelope's settings.txt carries materials_text: the parameter files, their digests and
+// sigma_0. Another sigma_0, or the same folder's matrix.json changed (a recalibration), must be
+// other settings, which claim_envelope_folder refuses.
+TEST_CASE("envelope folder: a rerun with other materials or another sigma0 is refused") {
+    namespace fs = std::filesystem;
+    const char* base = std::getenv("CRACKLE_TEST_OUT");
+    const auto dir = fs::path(base ? base : "test_out") / "envelope_materials";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    fs::copy(specimen::default_parameters_dir(), dir / "parameters");
+    const auto text = [&](double sigma0) {
+        specimen::RveSpec spec;
+        examples::apply_materials({.parameters = (dir / "parameters").string(), .sigma0 = sigma0}, spec);
+        return examples::materials_text(spec);
+    };
+    const std::string first = text(1e6);
+    CHECK(first.find("matrix.json") != std::string::npos);
+    CHECK(first.find("sigma0 1000000") != std::string::npos);
+    claim_envelope_folder(dir / "env", first);
+    CHECK_NOTHROW(claim_envelope_folder(dir / "env", first));  // the same settings resume
+    CHECK(text(0.0) != first);
+    CHECK_THROWS_WITH(claim_envelope_folder(dir / "env", text(0.0)), doctest::Contains("other settings"));
+    std::ofstream(dir / "parameters" / "matrix.json", std::ios::app) << "\n";  // same values, other file
+    const std::string recalibrated = text(1e6);
+    CHECK(recalibrated != first);
+    CHECK_THROWS_WITH(claim_envelope_folder(dir / "env", recalibrated), doctest::Contains("other settings"));
 }
