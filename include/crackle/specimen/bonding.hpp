@@ -40,6 +40,14 @@ enum class Rattlers {
 };
 
 struct BondingSpec {
+    // The gap is measured on the radii as bonded, after sigma_0's shrink (installed_stress.hpp),
+    // not on the packed radii: a shrink by 1 - m opens every gap by (1 - m)(r_i + r_j), so a
+    // packing installed from a high stress loses its near contacts (30 um RVE #1 at porosity
+    // 0.16: 38 MPa, m 0.9952, 6657 -> 6156 bonds; at the examples' 0.17: 1.75 MPa, m 0.99991,
+    // 6551 -> 6547). Kept on purpose: the calibration samples were bonded the same way (matrix
+    // m 0.9973, fibre 0.9955), and their parameters belong to that network; bonding the RVE by
+    // the packed gaps alone would make it denser than what was calibrated. Changing the rule
+    // means changing it for both and recalibrating data/parameters.
     double gap_ratio = 0.01;    // bond pairs with gap < this x min(r_i, r_j)
     int min_bonds = 2;          // the rattler rule applies below this
     Rattlers rattlers = Rattlers::bond_to_neighbours;
