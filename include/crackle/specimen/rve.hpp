@@ -7,9 +7,11 @@
 //    parallel bond; fibre-matrix -> SofteningInterface (the interface, "phase 2", is a pair
 //    property). Particles of two different fibres (fibres closer than a particle) also get the
 //    interface: between two fibres the weak link is the interface, not glass.
-//  - Materials: Table 2 (see BondedMaterial); the interface is as stiff as the fibre (paper 4.1)
-//    with strength = the matrix cohesion, 39.7 MPa (Eq 25, Y_mc 120 MPa, phi 23 deg), in both
-//    modes; its softening is SofteningInterface's default (stated there).
+//  - Materials: RveSpec::materials; its default is Table 2's placeholders (see BondedMaterial),
+//    the programs pass the calibration (rve_materials_from / shipped_rve_materials). The
+//    interface is as stiff as the fibre (paper 4.1) with strength = the matrix cohesion, 39.7
+//    MPa (Eq 25, Y_mc 120 MPa, phi 23 deg), in both modes; its softening is
+//    SofteningInterface's default (stated there).
 //  - Wall-bounded like the paper's tests (platens/boundary particles), so the fibre layout is
 //    wall-bounded too (periodic = false, fibres kept wall_gap from the walls).
 //  - Seeded: RVE #k uses seed k for the fibre layout and for the packing, whose packing is then
