@@ -18,6 +18,8 @@ crackle_add_example(criteria)  # Hashin and Puck envelopes as CSV (paper 5.1)
 if(TARGET crackle_sweep)  # the failure envelope as a sweep over its own cases (paper 5.1, Fig 18)
   crackle_add_example(biaxial_envelope)
   target_link_libraries(biaxial_envelope PRIVATE crackle::sweep)
+  crackle_add_example(rve_study)  # transverse elasticity against RVE size (paper 4.1, Fig 9)
+  target_link_libraries(rve_study PRIVATE crackle::sweep)
 endif()
 
 # RVEs to final failure: transverse compression and shear (paper 4.2-4.3).

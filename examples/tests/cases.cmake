@@ -140,6 +140,28 @@ if(TARGET biaxial_envelope)
                        ARGS --tiny --workers 2 --quiet --out %WORK%/out)
 endif()
 
+# The RVE-size study (Fig 9): bad sizes, fractions and folders refused by name; one 25 um RVE
+# (20 um holds no fibre layout at V_f 0.6) through the sweep leaves every file and complete: true.
+if(TARGET rve_study)
+  crackle_example_test(rve_study_sizes_nan rve_study EXIT nonzero EXPECT "--sizes" "nan"
+                       ARGS --sizes nan --out %WORK%/out)
+  crackle_example_test(rve_study_sizes_5 rve_study EXIT nonzero EXPECT "--sizes" "5"
+                       ARGS --sizes 30 5 --out %WORK%/out)
+  crackle_example_test(rve_study_vf_1 rve_study EXIT nonzero EXPECT "--vf" "1"
+                       ARGS --vf 1 --out %WORK%/out)
+  crackle_example_test(rve_study_seeds_0 rve_study EXIT nonzero EXPECT "--seeds" "0"
+                       ARGS --seeds 0 --out %WORK%/out)
+  crackle_example_test(rve_study_no_parameters rve_study EXIT nonzero EXPECT "--parameters" "%WORK%/none"
+                       ARGS --parameters %WORK%/none --out %WORK%/out)
+  crackle_example_test(rve_study_quick_and_paper rve_study EXIT 1 EXPECT "--quick and --paper"
+                       ARGS --quick --paper --out %WORK%/out)
+  crackle_example_test(rve_study_small rve_study EXIT 0 EXPECT "1 of 1 cases" "25 um (1 RVEs" NO_ROW TIMEOUT 200
+                       SUMMARY cases finished vf wall_s
+                       FILES elasticity.csv elasticity_by_size.csv fig9a_moduli.svg fig9b_poisson.svg table.csv
+                             L25_s1/summary.json
+                       ARGS --sizes 25 --seeds 1 --workers 1 --threads 1 --quiet --out %WORK%/out)
+endif()
+
 # docs/reliability.md's table from the rows above (after them: ctest -L bad_input, then this).
 get_property(crackle_row_tests GLOBAL PROPERTY CRACKLE_ROW_TESTS)
 list(TRANSFORM crackle_row_tests PREPEND example_ OUTPUT_VARIABLE crackle_row_test_names)
