@@ -5,7 +5,10 @@
 #include "test_support.hpp"
 
 #include "crackle/experiment/rve_elasticity.hpp"
+#include "crackle/experiment/rve_elasticity_table.hpp"
 #include "crackle/specimen/hex_lattice.hpp"
+
+#include "crackle/sweep/summary.hpp"
 
 #include <doctest/doctest.h>
 
@@ -83,6 +86,29 @@ TEST_CASE("rve elasticity: a small calibrated RVE lies between the bounds of its
     CHECK(e.nu23_2d < 0.5);
     CHECK(e.G23 > 0.0);
     CHECK(r.probe_steps > 0);
+}
+
+TEST_CASE("rve elasticity: a case's summary reads back as its row; spread by hand") {
+    experiment::ElasticityRow r;
+    r.size_um = 63, r.seed = 4, r.particles = 14000, r.fibres = 55, r.vf = 0.6, r.build_s = 12.5, r.probe_s = 3.25;
+    r.e.E2 = 16.1e9, r.e.nu23 = 0.41, r.e.G23 = 5.7e9, r.e.E2_2d = 14.8e9, r.e.nu23_2d = 0.29, r.e.Ex = 15e9;
+    r.e.Ey = 14.6e9, r.e.anisotropy = 15.0 / 14.6, r.e.G_isotropic = 5.65e9;
+    const auto back = experiment::elasticity_row_from(sweep::parse_summary(experiment::elasticity_summary(r).str()).values, "c");
+    CHECK(back.seed == 4);
+    CHECK(back.size_um == 63);
+    CHECK(back.e.E2 == r.e.E2);  // shortest round-trip text
+    CHECK(back.e.anisotropy == r.e.anisotropy);
+    CHECK(back.probe_s == r.probe_s);
+    CHECK_THROWS_WITH_AS(experiment::elasticity_row_from({{"seed", "1"}}, "L30_s1"), doctest::Contains("L30_s1"),
+                         InvalidArgument);
+    const double v[] = {1.0, 2.0, 6.0};
+    const auto s = experiment::spread(v);  // mean 3, deviations -2 -1 3: sample variance 14/2
+    CHECK(s.n == 3);
+    CHECK(s.mean == doctest::Approx(3.0));
+    CHECK(s.std == doctest::Approx(std::sqrt(7.0)));
+    CHECK(s.min == 1.0);
+    CHECK(s.max == 6.0);
+    CHECK(experiment::spread(std::span<const double>(v, 1)).std == 0.0);
 }
 
 TEST_CASE("rve elasticity: bad input is named") {

@@ -152,7 +152,9 @@ inline std::pair<io::LinePlot, io::LinePlot> fig9_plots(std::span<const Elastici
     p.first.title("Fig 9a: transverse moduli against RVE size").xlabel("RVE side L (um)").ylabel("GPa").size(760, 480);
     p.second.title("Fig 9b: Poisson ratio nu23 against RVE size").xlabel("RVE side L (um)").ylabel("nu23").size(760, 480);
     const auto groups = rows_by_size(rows);
-    const double x0 = groups.empty() ? 0.0 : groups.begin()->first, x1 = groups.empty() ? 1.0 : groups.rbegin()->first;
+    const double lo = groups.empty() ? 0.0 : groups.begin()->first, hi = groups.empty() ? 1.0 : groups.rbegin()->first;
+    const double pad = std::max(5.0, 0.05 * (hi - lo)), x0 = lo - pad, x1 = hi + pad;  // one size: still a line
+    p.first.xlim(x0, x1), p.second.xlim(x0, x1);
     auto add = [&](io::LinePlot& plot, const std::string& name, double scale, double reference, auto get,
                    const char* colour) {
         std::vector<double> xs, ys, mx, my;
