@@ -19,26 +19,28 @@ using namespace crackle;
 using namespace crackle::experiment;
 
 namespace {
-specimen::RveMaterials materials_of(const std::string& dir) {
-    return dir.empty() ? specimen::shipped_rve_materials() : specimen::rve_materials_from(dir);
+// interface_modulus > 0 replaces the interface's stiffness (paper 4.1: the fibre's), for the
+// sensitivity in docs/rve_elasticity.md.
+specimen::RveMaterials materials_of(const std::string& dir, double interface_modulus) {
+    auto m = dir.empty() ? specimen::shipped_rve_materials() : specimen::rve_materials_from(dir);
+    if (interface_modulus > 0.0) m.interface.effective_modulus = interface_modulus;
+    return m;
 }
 
 int run_case(std::vector<std::string> args) {
     CLI::App app{"one RVE of the size study", "rve_study"};
-    double size_um = 0.0, vf = 0.6;
+    double size_um = 0.0, vf = 0.6, interface_modulus = 0.0;
     std::uint64_t seed = 1;
     int threads = examples::default_threads();  // the sweep sets OMP_NUM_THREADS per case
     std::string parameters, out;
-    app.add_option("--size-um", size_um)->required();
-    app.add_option("--seed", seed)->required();
-    app.add_option("--vf", vf);
-    app.add_option("--parameters", parameters);
-    app.add_option("--threads", threads);
+    app.add_option("--size-um", size_um)->required(), app.add_option("--seed", seed)->required();
+    app.add_option("--vf", vf), app.add_option("--interface-modulus", interface_modulus);
+    app.add_option("--parameters", parameters), app.add_option("--threads", threads);
     app.add_option("--out", out)->required();
     std::vector<char*> argv{const_cast<char*>("rve_study")};
     for (auto& a : args) argv.push_back(a.data());
     return examples::run_main(static_cast<int>(argv.size()), argv.data(), app, [&] {
-        const auto r = rve_elasticity(rve_elasticity_spec(size_um, seed, materials_of(parameters), vf), {.threads = threads});
+        const auto r = rve_elasticity(rve_elasticity_spec(size_um, seed, materials_of(parameters, interface_modulus), vf), {.threads = threads});
         auto js = elasticity_summary(elasticity_row(size_um, seed, r));
         js.set("probe_steps", r.probe_steps).set("isotropy_error", r.tangent.isotropy_error()).set("complete", true);
         js.write(std::filesystem::path(out) / "summary.json");  // the sweep owns the case folder
@@ -56,7 +58,7 @@ int main(int argc, char** argv) {
     bool quick = false, paper = false;
     std::vector<double> sizes;
     unsigned seeds = 0, workers = 0;
-    double vf = materials::fibre_volume_fraction;
+    double vf = materials::fibre_volume_fraction, interface_modulus = 0.0;
     std::string parameters;
     app.add_flag("--quick", quick, "30 and 40 um, 2 RVEs each (the default)");
     app.add_flag("--paper", paper, "30, 40, 50, 63, 80 and 100 um, 5 RVEs each (Fig 9)");
@@ -66,6 +68,8 @@ int main(int argc, char** argv) {
         ->check(examples::number_in(0.0, specimen::max_fibre_volume_fraction, true))->capture_default_str();
     app.add_option("--parameters", parameters, "folder of matrix.json and fibre.json (a finished calibration run "
                                                "folder); default: the shipped data/parameters")->check(CLI::ExistingDirectory);
+    app.add_option("--interface-modulus", interface_modulus, "interface stiffness E* (Pa); 0: the fibre's (paper 4.1)")
+        ->check(examples::number_in(0.0, 1e12));
     app.add_option("--workers", workers, "cases at a time (default: one per core; under mpirun one per rank)");
     examples::add_common_options(app, c);
     app.get_option("--threads")->description("threads of each case (default: cores / workers)");
@@ -74,15 +78,17 @@ int main(int argc, char** argv) {
         if (quick && paper) throw InvalidArgument("--quick and --paper: give one of them");
         if (sizes.empty()) sizes = paper ? std::vector<double>{30, 40, 50, 63, 80, 100} : std::vector<double>{30, 40};
         if (seeds == 0) seeds = paper ? 5 : 2;
-        const auto mat = materials_of(parameters);  // refuses a bad folder before any case starts
+        const auto mat = materials_of(parameters, interface_modulus);  // refuses a bad folder before any case starts
         const auto t0 = std::chrono::steady_clock::now();
         const std::filesystem::path dir = c.out;
-        claim_envelope_folder(dir, fmt::format("rve_study vf {} matrix {} fibre {}", vf, mat.matrix_file, mat.fibre_file));
+        claim_envelope_folder(dir, fmt::format("rve_study vf {} matrix {} fibre {}{}", vf, mat.matrix_file, mat.fibre_file,
+                                               interface_modulus > 0 ? fmt::format(" interface {}", interface_modulus) : ""));
         sweep::Sweep sw{dir};
         for (double L : sizes)
             for (std::uint64_t k = c.seed; k < c.seed + seeds; ++k) {
                 std::vector<std::string> a{"--size-um", fmt::format("{}", L), "--seed", std::to_string(k), "--vf",
-                                           fmt::format("{}", vf), "--out", "{out}"};
+                                           fmt::format("{}", vf), "--interface-modulus",
+                                           fmt::format("{}", interface_modulus), "--out", "{out}"};
                 if (!parameters.empty()) a.insert(a.end(), {"--parameters", parameters});
                 if (app.count("--threads")) a.insert(a.end(), {"--threads", std::to_string(c.threads)});
                 sw.add(sweep::self_case(fmt::format("L{:g}_s{}", L, k), a));
@@ -101,21 +107,15 @@ int main(int argc, char** argv) {
         if (!is_lead_process()) return;
         io::JsonSummary js;
         js.set("cases", rep.cases.size()).set("finished", rows.size()).set("sizes", sizes.size()).set("seeds", seeds);
-        js.set("vf", vf).set("matrix_parameters", mat.matrix_file).set("fibre_parameters", mat.fibre_file);
+        js.set("vf", vf).set("interface_modulus_Pa", mat.interface.effective_modulus);
+        js.set("matrix_parameters", mat.matrix_file).set("fibre_parameters", mat.fibre_file);
         if (!rows.empty()) {
             write_elasticity_csv(dir / "elasticity.csv", rows);
             write_size_table(dir / "elasticity_by_size.csv", rows);
             const auto [moduli, poisson] = fig9_plots(rows);
             examples::save_plot(moduli, dir / "fig9a_moduli.svg");
             examples::save_plot(poisson, dir / "fig9b_poisson.svg");
-            for (const auto& [L, g] : rows_by_size(rows)) {
-                auto mean = [&](auto get) { std::vector<double> v; for (const auto& r : g) v.push_back(get(r)); return spread(v).mean; };
-                fmt::print("{:5g} um ({} RVEs, {:.0f} particles): E2 {:.2f} GPa, nu23 {:.3f}, G23 {:.2f} GPa, Ex/Ey {:.3f}; "
-                           "build {:.1f} s, probe {:.1f} s\n", L, g.size(), mean([](auto& r) { return r.particles; }),
-                           mean([](auto& r) { return r.e.E2; }) * 1e-9, mean([](auto& r) { return r.e.nu23; }),
-                           mean([](auto& r) { return r.e.G23; }) * 1e-9, mean([](auto& r) { return r.e.anisotropy; }),
-                           mean([](auto& r) { return r.build_s; }), mean([](auto& r) { return r.probe_s; }));
-            }
+            for (const auto& [L, g] : rows_by_size(rows)) fmt::print("{}\n", size_line(g));
         }
         js.set("wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         for (std::size_t i = 0; i < problems.size(); ++i) js.set(fmt::format("problem_{}", i + 1), problems[i]);

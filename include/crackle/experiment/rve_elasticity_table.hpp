@@ -144,6 +144,26 @@ inline void write_size_table(const std::filesystem::path& path, std::span<const 
     }
 }
 
+// One line of means for a group of one size (rows_by_size), e.g.
+//   "   63 um (5 RVEs, 14512 particles): E2 24.10 GPa, nu23 0.310, G23 9.50 GPa, Ex/Ey 1.010; build 60.1 s, probe 30.2 s"
+inline std::string size_line(std::span<const ElasticityRow> g) {
+    if (g.empty()) return "(no RVEs)";
+    auto mean = [&](double (*get)(const ElasticityRow&)) {
+        std::vector<double> v;
+        for (const auto& r : g) v.push_back(get(r));
+        return spread(v).mean;
+    };
+    return fmt::format("{:5g} um ({} RVEs, {:.0f} particles): E2 {:.2f} GPa, nu23 {:.3f}, G23 {:.2f} GPa, Ex/Ey {:.3f}; "
+                       "build {:.1f} s, probe {:.1f} s", g.front().size_um, g.size(),
+                       mean([](const ElasticityRow& r) { return r.particles; }),
+                       mean([](const ElasticityRow& r) { return r.e.E2; }) * 1e-9,
+                       mean([](const ElasticityRow& r) { return r.e.nu23; }),
+                       mean([](const ElasticityRow& r) { return r.e.G23; }) * 1e-9,
+                       mean([](const ElasticityRow& r) { return r.e.anisotropy; }),
+                       mean([](const ElasticityRow& r) { return r.build_s; }),
+                       mean([](const ElasticityRow& r) { return r.probe_s; }));
+}
+
 // Fig 9: (a) E2 and G23 (GPa), (b) nu23 against size: every RVE a dot, the mean per size a line,
 // the lamina's value a dashed line across.
 inline std::pair<io::LinePlot, io::LinePlot> fig9_plots(std::span<const ElasticityRow> rows,
