@@ -47,3 +47,7 @@ endif()
 # RVE strength against loading rate and time step (issue 8 item 6; docs/rve_experiments.md).
 crackle_bench(rve_convergence rve_convergence.cpp)
 target_link_libraries(rve_convergence PRIVATE crackle::crackle CLI11::CLI11)
+
+# RVE strength against the modelling choices the paper leaves open (issue 8 item 8; docs/modelling_choices.md).
+crackle_bench(rve_choices rve_choices.cpp)
+target_link_libraries(rve_choices PRIVATE crackle::crackle CLI11::CLI11)

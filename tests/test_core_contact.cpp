@@ -223,3 +223,39 @@ TEST_CASE("contact: two threads give the same forces as one") {
     CHECK(a.pair_set<law::LinearContact>().state[0].shear_force ==
           b.pair_set<law::LinearContact>().state[0].shear_force);
 }
+
+TEST_CASE("contact: a phase pair switched off carries nothing; switched on again it is Eq 1 again") {
+    const double overlap = 1.0e-5;
+    auto m = two_discs(overlap);
+    auto& lc = m.law<law::LinearContact>();
+    CHECK(lc.contact_enabled(0, 1));
+    lc.set_contact_enabled(1, 0, false);  // either order names the pair
+    CHECK_FALSE(lc.contact_enabled(0, 1));
+    CHECK(lc.contact_enabled(0, 0));
+    CHECK(lc.contact_enabled(1, 1));
+    m.refresh_params<law::LinearContact>();
+    m.compute_forces();
+    const auto& set = m.pair_set<law::LinearContact>();
+    REQUIRE(set.size() == 1);
+    CHECK(set.params[0].kn == 0.0);
+    CHECK(set.params[0].ks == 0.0);
+    CHECK(m.particles().force[0].norm() == 0.0);
+    CHECK(m.particles().force[1].norm() == 0.0);
+    // Sliding with no springs builds no shear force either.
+    m.particles().velocity[1] = {0.0, 3.0e-4};
+    m.run(10);
+    CHECK(set.state[0].shear_force == 0.0);
+    CHECK(m.particles().force[1].norm() == 0.0);
+    // On again (twice off first: the list holds a pair once): the hand value of Eq 1, 100 N.
+    lc.set_contact_enabled(0, 1, false);
+    lc.set_contact_enabled(0, 1, true);
+    CHECK(lc.contact_enabled(0, 1));
+    m.particles().velocity[1] = {0.0, 0.0};
+    m.refresh_params<law::LinearContact>();
+    m.compute_forces();
+    CHECK(set.params[0].kn == kn_pair);
+    const auto& p = m.particles();
+    const double fn = kn_pair * (ri + rj - (p.position[1] - p.position[0]).norm());
+    CHECK(rel_diff(p.force[1].norm(), fn) < 1e-12);  // j moved along y: the normal tilted by 1e-5 rad
+    CHECK(rel_diff(fn, 100.0) < 1e-6);
+}

@@ -3,12 +3,21 @@
 // two particles in series; the normal force follows the overlap, the shear force is
 // incremental and capped at friction x normal force. No tension: separated pairs carry
 // nothing and forget their shear history.
+//
+// Phase pairs can be switched off (set_contact_enabled; all on by default): their pairs get
+// zero springs and carry nothing. For compositions where a bond law is such a pair's whole
+// contact model (PFC: one model per contact, e.g. the contact-softening interface), unlike a
+// parallel bond, which acts beside its contact. The switch is per phase pair, not per bond:
+// such particles never touch through this law, also after their bond has failed.
 #include "crackle/core/error.hpp"
 #include "crackle/law/concepts.hpp"
 #include "crackle/law/phase_table.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 namespace crackle::law {
 
@@ -47,10 +56,24 @@ struct LinearContact {
     const ContactMaterial& material(std::uint16_t phase) const { return materials_.at(phase); }
     const PhasePairTable<ContactMaterial>& materials() const { return materials_; }
 
+    // Takes effect for pairs made from now on; Model::refresh_params<LinearContact>() remakes
+    // the existing ones.
+    void set_contact_enabled(std::uint16_t a, std::uint16_t b, bool on) {
+        const auto key = std::minmax(a, b);
+        std::erase(disabled_, std::pair{key.first, key.second});
+        if (!on) disabled_.emplace_back(key.first, key.second);
+    }
+    bool contact_enabled(std::uint16_t a, std::uint16_t b) const {
+        const auto key = std::minmax(a, b);
+        return std::find(disabled_.begin(), disabled_.end(), std::pair{key.first, key.second}) == disabled_.end();
+    }
+
     Params make_params(const PairContext& c) const {
         const auto& a = material(c.phase_i);
         const auto& b = material(c.phase_j);
-        return {series_stiffness(a.kn, b.kn), series_stiffness(a.ks, b.ks), std::min(a.friction, b.friction)};
+        const double f = std::min(a.friction, b.friction);
+        if (!contact_enabled(c.phase_i, c.phase_j)) return {0.0, 0.0, f};
+        return {series_stiffness(a.kn, b.kn), series_stiffness(a.ks, b.ks), f};
     }
 
     template <int D>
@@ -84,6 +107,7 @@ struct LinearContact {
 
 private:
     PhasePairTable<ContactMaterial> materials_{"LinearContact", "contact material"};
+    std::vector<std::pair<std::uint16_t, std::uint16_t>> disabled_;  // (min, max) phase pairs switched off
 
     static ContactMaterial validated(ContactMaterial m) {
         require_non_negative("contact kn", m.kn);

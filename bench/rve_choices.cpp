@@ -1,0 +1,240 @@
+// The modelling choices the paper leaves open (issue 8 item 8): one RVE, built once with the
+// shipped calibrated materials (sigma0 installed before bonding), copied per variant; each
+// variant changes one choice on the copy (materials set, pair Params remade) and runs C1
+// (tension), C2 (shear) and C3 (compression) at one fixed rate. Strengths are comparable with
+// each other at that rate, not rate-converged. One CSV row per run:
+//   variant,case,setting,strength_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,
+//   debonds_end,matrix_cracks_end,interface_yields_peak,steps,wall_s,complete
+// `setting` is read back from the copy's pair Params after the change (so a variant that did
+// not take shows it). Examples:
+//   rve_choices --list
+//   rve_choices --size-um 25 --variants baseline,soft_1 --csv out/choices_a.csv
+#include "crackle/experiment/biaxial.hpp"
+#include "crackle/specimen/rve.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+using namespace crackle;
+using specimen::fibre_phase;
+using specimen::matrix_phase;
+using specimen::RveModel;
+
+namespace {
+
+struct Variant {
+    std::string name, what;
+    std::function<void(RveModel&, const specimen::RveMaterials&)> apply;
+    double rate = 0.0;  // strain per transit; 0: the run's --rate
+};
+
+void set_interface(RveModel& m, const law::InterfaceMaterial& im) {
+    auto& law = m.law<law::SofteningInterface>();
+    law.set_material(matrix_phase, fibre_phase, im);
+    law.set_material(fibre_phase, fibre_phase, im);  // across two fibres (specimen/rve.hpp)
+    m.refresh_params<law::SofteningInterface>();
+}
+
+Variant softening(double ratio) {
+    return {fmt::format("soft_{:g}", ratio), fmt::format("interface softening_ratio {:g} (default 2)", ratio),
+            [ratio](RveModel& m, const specimen::RveMaterials& mat) {
+                auto im = mat.interface;
+                im.softening_ratio = ratio;
+                set_interface(m, im);
+            }};
+}
+
+Variant interface_strength(double factor) {
+    return {fmt::format("iface_x{:g}", factor), fmt::format("interface strength x {:g}", factor),
+            [factor](RveModel& m, const specimen::RveMaterials& mat) {
+                auto im = mat.interface;
+                im.tensile_strength *= factor;
+                im.shear_strength *= factor;
+                set_interface(m, im);
+            }};
+}
+
+Variant matrix_strength(double mpa) {
+    return {fmt::format("matrix_{:g}", mpa), fmt::format("matrix bond strength {:g} MPa", mpa),
+            [mpa](RveModel& m, const specimen::RveMaterials& mat) {
+                auto b = mat.matrix.bond();
+                b.tensile_strength = b.shear_strength = mpa * 1e6;
+                m.law<law::ParallelBond>().set_material(matrix_phase, matrix_phase, b);
+                m.refresh_params<law::ParallelBond>();
+            }};
+}
+
+Variant friction(double mu) {
+    return {fmt::format("friction_{:g}", mu), fmt::format("contact friction {:g} (both phases)", mu),
+            [mu](RveModel& m, const specimen::RveMaterials& mat) {
+                auto& c = m.law<law::LinearContact>();
+                auto cm = mat.matrix.contact(), cf = mat.fibre.contact();
+                cm.friction = cf.friction = mu;
+                c.set_material(matrix_phase, cm);
+                c.set_material(fibre_phase, cf);
+                m.refresh_params<law::LinearContact>();
+            }};
+}
+
+std::vector<Variant> all_variants() {
+    std::vector<Variant> v;
+    v.push_back({"baseline", "shipped calibrated materials, sigma0 1 MPa", {}});
+    for (double r : {1.0, 5.0, 20.0}) v.push_back(softening(r));
+    v.push_back({"soft_never", "interface never fails (plastic displacement limit U = INFINITY)",
+                 [](RveModel& m, const specimen::RveMaterials& mat) {
+                     auto im = mat.interface;
+                     im.plastic_displacement_limit = INFINITY;
+                     set_interface(m, im);
+                 }});
+    for (double f : {1.5, 2.0}) v.push_back(interface_strength(f));
+    // Only matrix-fibre pairs: the fibre-fibre interfaces (across two fibres) share phase (1, 1)
+    // with the fibre bonds, which keep their contact (PFC: a parallel bond acts beside it).
+    v.push_back({"no_iface_contact", "no LinearContact between matrix and fibre particles",
+                 [](RveModel& m, const specimen::RveMaterials&) {
+                     m.law<law::LinearContact>().set_contact_enabled(matrix_phase, fibre_phase, false);
+                     m.refresh_params<law::LinearContact>();
+                 }});
+    for (double s : {75.0, 88.0}) v.push_back(matrix_strength(s));
+    for (double mu : {0.25, 1.0}) v.push_back(friction(mu));
+    v.push_back({"rate_3e-5", "baseline at 3e-5 strain per transit", {}, 3e-5});
+    return v;
+}
+
+// What the copy's Params say now: interface strength and U / elastic peak displacement (first
+// matrix-fibre interface), matrix bond strength (first matrix bond), contact friction and the
+// matrix-fibre contacts with zero stiffness.
+std::string setting_of(const RveModel& m) {
+    const auto& p = m.particles();
+    std::string s;
+    const auto& is = m.pair_set<law::SofteningInterface>();
+    for (std::size_t k = 0; k < is.size(); ++k)
+        if (p.phase[is.first[k]] != p.phase[is.second[k]]) {
+            const auto& q = is.params[k];
+            s += fmt::format("iface {:.4g} MPa U/u_peak {:.4g}", q.tensile_force / q.area * 1e-6,
+                             q.plastic_limit / std::max(q.tensile_force / q.kn, q.shear_force / q.ks));
+            break;
+        }
+    const auto& bs = m.pair_set<law::ParallelBond>();
+    for (std::size_t k = 0; k < bs.size(); ++k)
+        if (p.phase[bs.first[k]] == matrix_phase && p.phase[bs.second[k]] == matrix_phase) {
+            s += fmt::format("; matrix bond {:.4g} MPa", bs.params[k].tensile_strength * 1e-6);
+            break;
+        }
+    const auto& cs = m.pair_set<law::LinearContact>();
+    std::size_t off = 0, mixed = 0;
+    double mu = NAN;
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+        if (std::isnan(mu)) mu = cs.params[k].friction;
+        if (p.phase[cs.first[k]] != p.phase[cs.second[k]]) ++mixed, off += cs.params[k].kn == 0.0;
+    }
+    return s + fmt::format("; friction {:g}; matrix-fibre contacts off {}/{}", mu, off, mixed);
+}
+
+struct Case {
+    const char* id;
+    experiment::BiaxialPath path;
+};
+constexpr Case cases[] = {{"C1", experiment::BiaxialPath::tension},
+                          {"C2", experiment::BiaxialPath::shear},
+                          {"C3", experiment::BiaxialPath::compression}};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"RVE strength against the modelling choices the paper leaves open (issue 8 item 8)"};
+    double size_um = 25.0, rate = 1e-4, dt_factor = 2.0, porosity = 0.17, sigma0 = 1e6;
+    std::uint64_t seed = 1;
+    int threads = 1;
+    std::vector<std::string> names, case_ids{"C1", "C2", "C3"};
+    std::string csv;
+    bool list = false;
+    app.add_option("--size-um", size_um, "RVE side (um)")->capture_default_str();
+    app.add_option("--seed", seed, "RVE number")->capture_default_str();
+    app.add_option("--rate", rate, "strain per elastic wave transit (a variant may set its own)")->capture_default_str();
+    app.add_option("--dt-factor", dt_factor, "time step / critical")->capture_default_str();
+    app.add_option("--porosity", porosity, "packing porosity")->capture_default_str();
+    app.add_option("--sigma0", sigma0, "stress installed before bonding (Pa)")->capture_default_str();
+    app.add_option("--threads", threads, "threads")->check(CLI::Range(1, 64))->capture_default_str();
+    app.add_option("--variants", names, "variants to run (default: all; see --list)")->delimiter(',');
+    app.add_option("--cases", case_ids, "cases to run")->delimiter(',')->check(CLI::IsMember({"C1", "C2", "C3"}));
+    app.add_option("--csv", csv, "append the rows to this file too (header when it is new)");
+    app.add_flag("--list", list, "list the variants and exit");
+    CLI11_PARSE(app, argc, argv);
+    try {
+        const auto variants = all_variants();
+        if (list) {
+            for (const auto& v : variants) std::printf("%-18s %s\n", v.name.c_str(), v.what.c_str());
+            return 0;
+        }
+        std::vector<const Variant*> chosen;
+        for (const auto& n : names) {
+            const Variant* f = nullptr;
+            for (const auto& v : variants) f = v.name == n ? &v : f;
+            if (!f) throw InvalidArgument(fmt::format("--variants: unknown variant '{}' (see --list)", n));
+            chosen.push_back(f);
+        }
+        if (names.empty())
+            for (const auto& v : variants) chosen.push_back(&v);
+
+        const auto t0 = std::chrono::steady_clock::now();
+        specimen::RveSpec spec;
+        spec.box = size_um * 1e-6;
+        spec.seed = seed;
+        spec.packing.porosity = porosity;
+        spec.packing.threads = spec.bonding.threads = threads;
+        spec.bonding.installed.target = sigma0;
+        spec.materials = specimen::shipped_rve_materials();
+        const specimen::Rve rve = specimen::make_rve(spec);
+        std::fprintf(stderr, "RVE #%llu %g um: %zu particles, %zu interface pairs (%zu fibre-fibre), %zu matrix bonds; "
+                             "wall stress %.3g MPa before bonding; %.1f s\n",
+                     static_cast<unsigned long long>(seed), size_um, rve.counts.particles, rve.counts.interface_pairs,
+                     rve.counts.fibre_fibre_interfaces, rve.counts.matrix_bonds, rve.bonding.installed.after * 1e-6,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+
+        std::FILE* out = nullptr;
+        if (!csv.empty()) {
+            const bool fresh = !std::ifstream(csv).good();
+            out = std::fopen(csv.c_str(), "a");
+            if (!out) throw InvalidArgument(fmt::format("--csv {}: cannot open for appending", csv));
+            if (fresh) std::fprintf(out, "variant,case,setting,strength_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,"
+                                         "debonds_end,matrix_cracks_end,interface_yields_peak,steps,wall_s,complete,"
+                                         "size_um,seed,rate,dt_factor\n");
+        }
+        std::printf("variant,case,setting,strength_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,debonds_end,"
+                    "matrix_cracks_end,interface_yields_peak,steps,wall_s,complete,size_um,seed,rate,dt_factor\n");
+        for (const Variant* v : chosen)
+            for (const auto& c : cases) {
+                if (std::find(case_ids.begin(), case_ids.end(), c.id) == case_ids.end()) continue;
+                RveModel model = rve.model;
+                model.set_threads(threads);
+                if (v->apply) v->apply(model, spec.materials);
+                const std::string setting = setting_of(model);
+                const double r_v = v->rate > 0.0 ? v->rate : rate;
+                const auto r = experiment::run_biaxial_test(
+                    model, {.path = c.path, .strain_per_transit = r_v, .dt_factor = dt_factor, .label = c.id});
+                const std::string row = fmt::format(
+                    "{},{},\"{}\",{:.3f},{:.5f},{},{},{},{},{},{},{:.1f},{},{:g},{},{:g},{:g}\n", v->name, c.id, setting,
+                    r.strength * 1e-6, r.strain_at_peak, r.at_peak.debondings(), r.at_peak.matrix_cracks(),
+                    r.at_end.debondings(), r.at_end.matrix_cracks(), r.at_peak.interface_yields(), r.steps,
+                    r.wall_seconds, r.complete ? 1 : 0, size_um, seed, r_v, dt_factor);
+                std::fputs(row.c_str(), stdout);
+                std::fflush(stdout);
+                if (out) std::fputs(row.c_str(), out), std::fflush(out);
+                for (const auto& w : r.warnings) std::fprintf(stderr, "warning (%s %s): %s\n", v->name.c_str(), c.id, w.c_str());
+            }
+        if (out) std::fclose(out);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rve_choices: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
