@@ -3,8 +3,10 @@
 // variant changes one choice on the copy (materials set, pair Params remade) and runs C1
 // (tension), C2 (shear) and C3 (compression) at one fixed rate. Strengths are comparable with
 // each other at that rate, not rate-converged. One CSV row per run:
-//   variant,case,setting,strength_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,
-//   debonds_end,matrix_cracks_end,interface_yields_peak,steps,wall_s,complete
+//   variant,case,setting,strength_MPa,sigma22_MPa,tau23_MPa,strain_at_peak,debonds_peak,
+//   matrix_cracks_peak,debonds_end,matrix_cracks_end,interface_yields_peak,steps,wall_s,complete
+// (sigma22 and tau23 at the peak; complete 0: no final failure by the strain cap, so the
+// strength is the largest stress up to the cap). --curves DIR writes DIR/variant_case.csv.
 // `setting` is read back from the copy's pair Params after the change (so a variant that did
 // not take shows it). Examples:
 //   rve_choices --list
@@ -19,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
@@ -85,6 +88,13 @@ Variant friction(double mu) {
             }};
 }
 
+Variant contact_mode(const char* name, law::ContactMode mode, const char* what) {
+    return {name, what, [mode](RveModel& m, const specimen::RveMaterials&) {
+                m.law<law::LinearContact>().set_contact_mode(matrix_phase, fibre_phase, mode);
+                m.refresh_params<law::LinearContact>();
+            }};
+}
+
 std::vector<Variant> all_variants() {
     std::vector<Variant> v;
     v.push_back({"baseline", "shipped calibrated materials, sigma0 1 MPa", {}});
@@ -98,11 +108,10 @@ std::vector<Variant> all_variants() {
     for (double f : {1.5, 2.0}) v.push_back(interface_strength(f));
     // Only matrix-fibre pairs: the fibre-fibre interfaces (across two fibres) share phase (1, 1)
     // with the fibre bonds, which keep their contact (PFC: a parallel bond acts beside it).
-    v.push_back({"no_iface_contact", "no LinearContact between matrix and fibre particles",
-                 [](RveModel& m, const specimen::RveMaterials&) {
-                     m.law<law::LinearContact>().set_contact_enabled(matrix_phase, fibre_phase, false);
-                     m.refresh_params<law::LinearContact>();
-                 }});
+    v.push_back(contact_mode("iface_contact_unbonded", law::ContactMode::unbonded,
+                             "matrix-fibre contacts only once their interface has failed (PFC: one model per contact)"));
+    v.push_back(contact_mode("iface_contact_never", law::ContactMode::never,
+                             "no matrix-fibre contacts at all, also after debonding (what the contact carries)"));
     for (double s : {75.0, 88.0}) v.push_back(matrix_strength(s));
     for (double mu : {0.25, 1.0}) v.push_back(friction(mu));
     v.push_back({"rate_3e-5", "baseline at 3e-5 strain per transit", {}, 3e-5});
@@ -111,7 +120,7 @@ std::vector<Variant> all_variants() {
 
 // What the copy's Params say now: interface strength and U / elastic peak displacement (first
 // matrix-fibre interface), matrix bond strength (first matrix bond), contact friction and the
-// matrix-fibre contacts with zero stiffness.
+// matrix-fibre contacts with zero stiffness (the unbonded mode zeroes them at the first step).
 std::string setting_of(const RveModel& m) {
     const auto& p = m.particles();
     std::string s;
@@ -139,6 +148,10 @@ std::string setting_of(const RveModel& m) {
     return s + fmt::format("; friction {:g}; matrix-fibre contacts off {}/{}", mu, off, mixed);
 }
 
+constexpr const char* header =
+    "variant,case,setting,strength_MPa,sigma22_MPa,tau23_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,debonds_end,"
+    "matrix_cracks_end,interface_yields_peak,steps,wall_s,complete,size_um,seed,rate,dt_factor\n";
+
 struct Case {
     const char* id;
     experiment::BiaxialPath path;
@@ -155,7 +168,7 @@ int main(int argc, char** argv) {
     std::uint64_t seed = 1;
     int threads = 1;
     std::vector<std::string> names, case_ids{"C1", "C2", "C3"};
-    std::string csv;
+    std::string csv, curves;
     bool list = false;
     app.add_option("--size-um", size_um, "RVE side (um)")->capture_default_str();
     app.add_option("--seed", seed, "RVE number")->capture_default_str();
@@ -167,6 +180,8 @@ int main(int argc, char** argv) {
     app.add_option("--variants", names, "variants to run (default: all; see --list)")->delimiter(',');
     app.add_option("--cases", case_ids, "cases to run")->delimiter(',')->check(CLI::IsMember({"C1", "C2", "C3"}));
     app.add_option("--csv", csv, "append the rows to this file too (header when it is new)");
+    app.add_option("--curves", curves, "write each run's record table to DIR/variant_case.csv (DIR must exist)")
+        ->check(CLI::ExistingDirectory);
     app.add_flag("--list", list, "list the variants and exit");
     CLI11_PARSE(app, argc, argv);
     try {
@@ -205,12 +220,9 @@ int main(int argc, char** argv) {
             const bool fresh = !std::ifstream(csv).good();
             out = std::fopen(csv.c_str(), "a");
             if (!out) throw InvalidArgument(fmt::format("--csv {}: cannot open for appending", csv));
-            if (fresh) std::fprintf(out, "variant,case,setting,strength_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,"
-                                         "debonds_end,matrix_cracks_end,interface_yields_peak,steps,wall_s,complete,"
-                                         "size_um,seed,rate,dt_factor\n");
+            if (fresh) std::fputs(header, out);
         }
-        std::printf("variant,case,setting,strength_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,debonds_end,"
-                    "matrix_cracks_end,interface_yields_peak,steps,wall_s,complete,size_um,seed,rate,dt_factor\n");
+        std::fputs(header, stdout);
         for (const Variant* v : chosen)
             for (const auto& c : cases) {
                 if (std::find(case_ids.begin(), case_ids.end(), c.id) == case_ids.end()) continue;
@@ -219,11 +231,12 @@ int main(int argc, char** argv) {
                 if (v->apply) v->apply(model, spec.materials);
                 const std::string setting = setting_of(model);
                 const double r_v = v->rate > 0.0 ? v->rate : rate;
-                const auto r = experiment::run_biaxial_test(
-                    model, {.path = c.path, .strain_per_transit = r_v, .dt_factor = dt_factor, .label = c.id});
+                experiment::BiaxialTest t{.path = c.path, .strain_per_transit = r_v, .dt_factor = dt_factor, .label = c.id};
+                if (!curves.empty()) t.csv = std::filesystem::path(curves) / fmt::format("{}_{}.csv", v->name, c.id);
+                const auto r = experiment::run_biaxial_test(model, t);
                 const std::string row = fmt::format(
-                    "{},{},\"{}\",{:.3f},{:.5f},{},{},{},{},{},{},{:.1f},{},{:g},{},{:g},{:g}\n", v->name, c.id, setting,
-                    r.strength * 1e-6, r.strain_at_peak, r.at_peak.debondings(), r.at_peak.matrix_cracks(),
+                    "{},{},\"{}\",{:.3f},{:.3f},{:.3f},{:.5f},{},{},{},{},{},{},{:.1f},{},{:g},{},{:g},{:g}\n", v->name, c.id, setting,
+                    r.strength * 1e-6, r.peak.sigma22 * 1e-6, r.peak.tau23 * 1e-6, r.strain_at_peak, r.at_peak.debondings(), r.at_peak.matrix_cracks(),
                     r.at_end.debondings(), r.at_end.matrix_cracks(), r.at_peak.interface_yields(), r.steps,
                     r.wall_seconds, r.complete ? 1 : 0, size_um, seed, r_v, dt_factor);
                 std::fputs(row.c_str(), stdout);

@@ -224,15 +224,16 @@ TEST_CASE("contact: two threads give the same forces as one") {
           b.pair_set<law::LinearContact>().state[0].shear_force);
 }
 
-TEST_CASE("contact: a phase pair switched off carries nothing; switched on again it is Eq 1 again") {
+TEST_CASE("contact: a phase pair in ContactMode::never carries nothing; back to always it is Eq 1 again") {
     const double overlap = 1.0e-5;
     auto m = two_discs(overlap);
     auto& lc = m.law<law::LinearContact>();
-    CHECK(lc.contact_enabled(0, 1));
-    lc.set_contact_enabled(1, 0, false);  // either order names the pair
-    CHECK_FALSE(lc.contact_enabled(0, 1));
-    CHECK(lc.contact_enabled(0, 0));
-    CHECK(lc.contact_enabled(1, 1));
+    CHECK(lc.contact_mode(0, 1) == law::ContactMode::always);
+    lc.set_contact_mode(1, 0, law::ContactMode::never);  // either order names the pair
+    CHECK(lc.contact_mode(0, 1) == law::ContactMode::never);
+    CHECK(lc.contact_mode(0, 0) == law::ContactMode::always);
+    CHECK(lc.contact_mode(1, 1) == law::ContactMode::always);
+    CHECK_FALSE(lc.leaves_any_bonded());
     m.refresh_params<law::LinearContact>();
     m.compute_forces();
     const auto& set = m.pair_set<law::LinearContact>();
@@ -246,10 +247,12 @@ TEST_CASE("contact: a phase pair switched off carries nothing; switched on again
     m.run(10);
     CHECK(set.state[0].shear_force == 0.0);
     CHECK(m.particles().force[1].norm() == 0.0);
-    // On again (twice off first: the list holds a pair once): the hand value of Eq 1, 100 N.
-    lc.set_contact_enabled(0, 1, false);
-    lc.set_contact_enabled(0, 1, true);
-    CHECK(lc.contact_enabled(0, 1));
+    // Back to always (unbonded first: the table holds a phase pair once): Eq 1's 100 N.
+    lc.set_contact_mode(0, 1, law::ContactMode::unbonded);
+    CHECK(lc.leaves_any_bonded());
+    lc.set_contact_mode(0, 1, law::ContactMode::always);
+    CHECK(lc.contact_mode(0, 1) == law::ContactMode::always);
+    CHECK_FALSE(lc.leaves_any_bonded());
     m.particles().velocity[1] = {0.0, 0.0};
     m.refresh_params<law::LinearContact>();
     m.compute_forces();
@@ -258,4 +261,57 @@ TEST_CASE("contact: a phase pair switched off carries nothing; switched on again
     const double fn = kn_pair * (ri + rj - (p.position[1] - p.position[0]).norm());
     CHECK(rel_diff(p.force[1].norm(), fn) < 1e-12);  // j moved along y: the normal tilted by 1e-5 rad
     CHECK(rel_diff(fn, 100.0) < 1e-6);
+}
+
+TEST_CASE("contact: ContactMode::unbonded leaves a bonded pair to its bond until the bond breaks") {
+    // As test_core_bond's "after breaking" case: discs r = 1e-3 m bonded with an overlap of
+    // 1e-5 m, j pulled apart; the bond (kn_bar A = 2e9 N/m, sigma_c 5 MPa, A = 2e-3 m) breaks
+    // at 5e-6 m of opening, in step 21, while the discs still overlap. Contact kn 1e8 N/m.
+    // Unbonded mode: the force is the bond's alone before, zero in the breaking step (the
+    // contact is still left to the bond), and the contact's kn x overlap alone from the next
+    // step on (the break makes the Model rebuild, which gives the contact its Params back).
+    const double r = 1.0e-3, overlap0 = 1.0e-5, sigma_c = 5.0e6, kc = 1.0e8, kb = 2.0e9, dt = 1.0e-7;
+    law::LinearContact lc(law::ContactMaterial{2.0 * kc, 2.0 * kc, 0.5});
+    lc.set_contact_mode(0, 0, law::ContactMode::unbonded);
+    law::BondMaterial bm;
+    bm.normal_stiffness = kb;
+    bm.tensile_strength = sigma_c;
+    test::BondedContactModel<> m(lc, law::ParallelBond(bm));
+    m.add_particle({{0.0, 0.0}, r, rho, 0});
+    m.add_particle({{2.0 * r - overlap0, 0.0}, r, rho, 0});
+    for (std::size_t k = 0; k < 2; ++k) m.particles().fixity[k] = fix_all;
+    m.bond<law::ParallelBond>(0, 1);
+    m.set_time_step(dt);  // critical: sqrt(7.85e-3 kg / 4e9 N/m) ~ 1.4e-6 s
+    auto& p = m.particles();
+    const double step_du = sigma_c / (kb / 2.0e-3) / 20.5;
+    p.velocity[1] = {step_du / dt, 0.0};
+    const auto& contacts = m.pair_set<law::LinearContact>();
+    for (int s = 0; s < 30; ++s) {
+        const double d = (p.position[1] - p.position[0]).norm();
+        m.step();
+        CAPTURE(s);
+        REQUIRE(contacts.size() == 1);
+        const double contact = kc * (2.0 * r - d), bond = kb * (2.0 * r - overlap0 - d);
+        if (s < 21) {
+            CHECK(contacts.params[0].kn == 0.0);
+            CHECK(std::abs(p.force[1].x() - bond) < 1e-6);
+        } else if (s == 21) {
+            CHECK(p.force[1].x() == 0.0);
+        } else {
+            CHECK(contacts.params[0].kn == kc);
+            CHECK(std::abs(p.force[1].x() - contact) < 1e-6);
+            CHECK(p.force[1].x() > 0.0);
+        }
+    }
+    REQUIRE(m.events().size() == 1);
+    CHECK(m.events().events()[0].step == 21);
+    // Always (the default): contact and bond in parallel from the start.
+    law::LinearContact both(law::ContactMaterial{2.0 * kc, 2.0 * kc, 0.5});
+    test::BondedContactModel<> m2(both, law::ParallelBond(bm));
+    m2.add_particle({{0.0, 0.0}, r, rho, 0});
+    m2.add_particle({{2.0 * r - overlap0, 0.0}, r, rho, 0});
+    m2.bond<law::ParallelBond>(0, 1);
+    m2.set_time_step(dt);
+    m2.compute_forces();
+    CHECK(rel_diff(m2.particles().force[1].x(), kc * overlap0) < 1e-6);
 }

@@ -208,6 +208,7 @@ public:
             using Contact = typename first_contact_law<L...>::type;
             neighbour_.build(particles_.position, particles_.radius, candidates_);
             merge_contacts(pair_set<Contact>(), candidates_, particles_);
+            std::apply([&](const auto&... s) { leave_bonded_contacts(pair_set<Contact>(), particles_, s...); }, pairs_);
         }
         const double skin = neighbour_.skin(particles_.radius);
         for (auto& w : walls_) update_wall_candidates(w, particles_.position, particles_.radius, skin);
@@ -293,6 +294,9 @@ private:
     void on_outcome(Set& set, std::size_t k, PairOutcome o) {
         using Law = std::remove_cvref_t<decltype(set.law)>;
         record_outcome(events_, set, k, o, particles_, dt(), step_, time_, static_cast<std::uint8_t>(index_of<Law>()));
+        if constexpr (has_contacts && LeavesBondedContacts<typename first_contact_law<L...>::type>)
+            if (removes_pair(o) && pair_set<typename first_contact_law<L...>::type>().law.leaves_any_bonded())
+                dirty_ = true;  // the broken bond's contact takes over at the next step's rebuild
     }
     void apply_walls() {
         for (auto& w : walls_) apply_wall_contact(w, particles_.position, particles_.radius, particles_.force, step_);

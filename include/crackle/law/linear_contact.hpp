@@ -4,11 +4,14 @@
 // incremental and capped at friction x normal force. No tension: separated pairs carry
 // nothing and forget their shear history.
 //
-// Phase pairs can be switched off (set_contact_enabled; all on by default): their pairs get
-// zero springs and carry nothing. For compositions where a bond law is such a pair's whole
-// contact model (PFC: one model per contact, e.g. the contact-softening interface), unlike a
-// parallel bond, which acts beside its contact. The switch is per phase pair, not per bond:
-// such particles never touch through this law, also after their bond has failed.
+// Per phase pair, a contact mode (set_contact_mode; ContactMode::always by default):
+//  - always: the contact acts whenever the particles touch, beside any bond (PFC's parallel
+//    bond acts in parallel with its linear contact);
+//  - unbonded: not while some bond law holds an intact bond between the two; the Model gives
+//    such a contact zero springs (Params{}) and its own Params back once the bond has gone
+//    (engine/contact_rebuild.hpp). For a bond law that is the pair's whole contact model
+//    until it fails (PFC: one model per contact, e.g. the contact-softening interface);
+//  - never: zero springs always (an experiment: what the contact carries).
 #include "crackle/core/error.hpp"
 #include "crackle/law/concepts.hpp"
 #include "crackle/law/phase_table.hpp"
@@ -16,7 +19,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <utility>
 #include <vector>
 
 namespace crackle::law {
@@ -28,6 +30,8 @@ struct ContactMaterial {
     double friction = 0.5;  // Coulomb coefficient
 };
 
+enum class ContactMode : std::uint8_t { always, unbonded, never };
+
 // Springs in series (Eqs 3-4).
 inline double series_stiffness(double a, double b) { return (a > 0.0 && b > 0.0) ? a * b / (a + b) : 0.0; }
 
@@ -37,10 +41,10 @@ struct LinearContact {
     static constexpr bool can_break = false;
     static constexpr const char* name = "linear_contact";
 
-    struct Params {
-        double kn;        // pair stiffnesses after the series rule
-        double ks;
-        double friction;  // smaller of the two particles' coefficients
+    struct Params {  // Params{}: zero springs, carries nothing
+        double kn = 0.0;        // pair stiffnesses after the series rule
+        double ks = 0.0;
+        double friction = 0.0;  // smaller of the two particles' coefficients
     };
     struct State {
         double normal_force = 0.0;  // compression positive, kept for energy and output
@@ -58,22 +62,28 @@ struct LinearContact {
 
     // Takes effect for pairs made from now on; Model::refresh_params<LinearContact>() remakes
     // the existing ones.
-    void set_contact_enabled(std::uint16_t a, std::uint16_t b, bool on) {
-        const auto key = std::minmax(a, b);
-        std::erase(disabled_, std::pair{key.first, key.second});
-        if (!on) disabled_.emplace_back(key.first, key.second);
+    void set_contact_mode(std::uint16_t a, std::uint16_t b, ContactMode mode) {
+        const auto [lo, hi] = std::minmax(a, b);
+        std::erase_if(modes_, [&](const auto& e) { return e.a == lo && e.b == hi; });
+        if (mode != ContactMode::always) modes_.push_back({lo, hi, mode});
     }
-    bool contact_enabled(std::uint16_t a, std::uint16_t b) const {
-        const auto key = std::minmax(a, b);
-        return std::find(disabled_.begin(), disabled_.end(), std::pair{key.first, key.second}) == disabled_.end();
+    ContactMode contact_mode(std::uint16_t a, std::uint16_t b) const {
+        const auto [lo, hi] = std::minmax(a, b);
+        for (const auto& e : modes_)
+            if (e.a == lo && e.b == hi) return e.mode;
+        return ContactMode::always;
+    }
+    // For the Model: whether a pair of these phases leaves its contact to an intact bond.
+    bool leaves_bonded(std::uint16_t a, std::uint16_t b) const { return contact_mode(a, b) == ContactMode::unbonded; }
+    bool leaves_any_bonded() const {
+        return std::any_of(modes_.begin(), modes_.end(), [](const auto& e) { return e.mode == ContactMode::unbonded; });
     }
 
     Params make_params(const PairContext& c) const {
+        if (contact_mode(c.phase_i, c.phase_j) == ContactMode::never) return {};
         const auto& a = material(c.phase_i);
         const auto& b = material(c.phase_j);
-        const double f = std::min(a.friction, b.friction);
-        if (!contact_enabled(c.phase_i, c.phase_j)) return {0.0, 0.0, f};
-        return {series_stiffness(a.kn, b.kn), series_stiffness(a.ks, b.ks), f};
+        return {series_stiffness(a.kn, b.kn), series_stiffness(a.ks, b.ks), std::min(a.friction, b.friction)};
     }
 
     template <int D>
@@ -107,7 +117,11 @@ struct LinearContact {
 
 private:
     PhasePairTable<ContactMaterial> materials_{"LinearContact", "contact material"};
-    std::vector<std::pair<std::uint16_t, std::uint16_t>> disabled_;  // (min, max) phase pairs switched off
+    struct ModeEntry {
+        std::uint16_t a, b;  // a <= b
+        ContactMode mode;
+    };
+    std::vector<ModeEntry> modes_;  // phase pairs not `always`
 
     static ContactMaterial validated(ContactMaterial m) {
         require_non_negative("contact kn", m.kn);
