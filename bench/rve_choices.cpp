@@ -152,6 +152,23 @@ constexpr const char* header =
     "variant,case,setting,strength_MPa,sigma22_MPa,tau23_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,debonds_end,"
     "matrix_cracks_end,interface_yields_peak,steps,wall_s,complete,size_um,seed,rate,dt_factor\n";
 
+// Matrix-fibre contacts with zero springs against intact matrix-fibre interfaces now (after a
+// run: the unbonded mode should leave exactly the contacts of intact interfaces at zero).
+std::string contacts_left(RveModel& m) {
+    const auto& p = m.particles();
+    const auto& cs = m.pair_set<law::LinearContact>();
+    const auto& is = m.pair_set<law::SofteningInterface>();
+    std::size_t zero = 0, intact = 0, intact_touching = 0;
+    for (std::size_t k = 0; k < cs.size(); ++k) zero += p.phase[cs.first[k]] != p.phase[cs.second[k]] && cs.params[k].kn == 0.0;
+    for (std::size_t k = 0; k < is.size(); ++k)
+        if (!is.removed[k] && p.phase[is.first[k]] != p.phase[is.second[k]]) {
+            ++intact;
+            intact_touching += m.geometry(is.first[k], is.second[k]).gap < m.neighbour_search().skin(p.radius);
+        }
+    return fmt::format("{} matrix-fibre contacts with zero springs; {} intact matrix-fibre interfaces, {} of them "
+                       "within the skin", zero, intact, intact_touching);
+}
+
 struct Case {
     const char* id;
     experiment::BiaxialPath path;
@@ -242,6 +259,7 @@ int main(int argc, char** argv) {
                 std::fputs(row.c_str(), stdout);
                 std::fflush(stdout);
                 if (out) std::fputs(row.c_str(), out), std::fflush(out);
+                std::fprintf(stderr, "%s %s: %s\n", v->name.c_str(), c.id, contacts_left(model).c_str());
                 for (const auto& w : r.warnings) std::fprintf(stderr, "warning (%s %s): %s\n", v->name.c_str(), c.id, w.c_str());
             }
         if (out) std::fclose(out);
