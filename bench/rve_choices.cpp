@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
     int threads = 1;
     std::vector<std::string> names, case_ids{"C1", "C2", "C3"};
     std::string csv, curves;
-    bool list = false;
+    bool list = false, fixed_c2 = false;
     app.add_option("--size-um", size_um, "RVE side (um)")->capture_default_str();
     app.add_option("--seed", seed, "RVE number")->capture_default_str();
     app.add_option("--rate", rate, "strain per elastic wave transit (a variant may set its own)")->capture_default_str();
@@ -199,6 +199,8 @@ int main(int argc, char** argv) {
     app.add_option("--csv", csv, "append the rows to this file too (header when it is new)");
     app.add_option("--curves", curves, "write each run's record table to DIR/variant_case.csv (DIR must exist)")
         ->check(CLI::ExistingDirectory);
+    app.add_flag("--c2-fixed-normal", fixed_c2, "C2 with the edges' normal fixed (BiaxialTest::pure_shear = false), as "
+                                              "docs/modelling_choices.md measured it; default: sigma22 servoed to 0");
     app.add_flag("--list", list, "list the variants and exit");
     CLI11_PARSE(app, argc, argv);
     try {
@@ -249,6 +251,7 @@ int main(int argc, char** argv) {
                 const std::string setting = setting_of(model);
                 const double r_v = v->rate > 0.0 ? v->rate : rate;
                 experiment::BiaxialTest t{.path = c.path, .strain_per_transit = r_v, .dt_factor = dt_factor, .label = c.id};
+                t.pure_shear = !fixed_c2;
                 if (!curves.empty()) t.csv = std::filesystem::path(curves) / fmt::format("{}_{}.csv", v->name, c.id);
                 const auto r = experiment::run_biaxial_test(model, t);
                 const std::string row = fmt::format(
