@@ -63,3 +63,7 @@ if(CRACKLE_BASELINE_INCLUDE)
     target_link_libraries(${b}_baseline PRIVATE crackle::crackle CLI11::CLI11)
   endforeach()
 endif()
+
+# RVE strength against the modelling choices the paper leaves open (issue 8 item 8; docs/modelling_choices.md).
+crackle_bench(rve_choices rve_choices.cpp)
+target_link_libraries(rve_choices PRIVATE crackle::crackle CLI11::CLI11)
