@@ -1,14 +1,9 @@
 // The transverse failure envelope of fibre RVEs (paper 5.1, Figs 17-22) as a sweep over its own
-// cases: stage 1 runs C1 tension, C2 shear and C3 compression of each RVE; stage 2 places path A
-// (tau23 = k St held, tension) and path B (sigma22 = -k Yc held, shear) from that RVE's stage-1
-// strengths. Cases run as worker processes (--workers) or over MPI ranks (mpirun). Rerun with
-// the same options and folder to resume: finished cases are skipped. Writes into DIR
-//   envelope.csv, criteria.csv (Hashin, Puck from this run's Yt, Yc, St, p 0.22), envelope.svg,
-//   debonds.svg, matrix_cracks.svg (+png), summary.json, the sweep's table.csv, and per case
-//   DIR/<case>/ summary.json, curve.csv, damage.svg.
-// RVEs from the calibrated materials (--parameters, default data/parameters) with sigma_0
-// (--sigma0, default 1 MPa) installed before bonding; settings.txt names both files and their
-// digests, so a rerun into the same folder with other materials is refused.
+// cases: stage 1 runs C1 tension, C2 (pure) shear and C3 compression of each RVE; stage 2 places
+// path A (tau23 = k St held, tension) and path B (sigma22 = -k Yc held, shear) from that RVE's
+// strengths. Cases run as worker processes (--workers) or MPI ranks; rerun to resume. Writes
+// envelope.csv, criteria.csv, envelope.svg, Fig 21-22 bar charts, summary.json, DIR/<case>/. RVEs
+// from the calibrated materials (--parameters, --sigma0), named with digests in settings.txt.
 //   biaxial_envelope --quick --out out/envelope_quick          (30 um RVE #1, 7 points)
 //   biaxial_envelope --paper --seeds 3 --out out/envelope      (63 um RVEs #1-#3, 13 points each)
 #include "crackle/experiment/envelope_case.hpp"
@@ -29,7 +24,6 @@ struct Settings {
     double size_um = 30.0, rate = 2e-4, dt_factor = 2.0;
     std::uint64_t seed = 1, seeds = 1;
     examples::MaterialsOptions materials;
-    // With the materials' files and digests: a rerun with other materials is refused too.
     std::string text(const specimen::RveSpec& spec) const {
         return fmt::format("size_um {} rate {} dt_factor {} seed {} seeds {} {}", size_um, rate, dt_factor, seed, seeds,
                            examples::materials_text(spec));
@@ -46,7 +40,8 @@ void add_settings(CLI::App& app, Settings& s) {
 specimen::RveSpec rve_spec(const Settings& s, std::uint64_t seed) {
     specimen::RveSpec spec;
     spec.box = s.size_um * 1e-6, spec.seed = seed;
-    spec.packing.porosity = 0.17;  // docs/rve_experiments.md: at 0.16 the packing walls lock in ~59 MPa
+    // Porosity as packed by default (0.16, as the calibration): sigma0 releases its wall stress (63 um
+    // RVE #1: 25.8 -> 1.06 MPa, no event as the walls back off); 0.17 did not settle at 63 um.
     examples::apply_materials(s.materials, spec);
     return spec;
 }
@@ -58,12 +53,8 @@ int run_case(std::vector<std::string> args) {
     std::string path, out;
     int threads = examples::default_threads();
     add_settings(app, s);
-    app.add_option("--id", c.id)->required();
-    app.add_option("--path", path)->required();
-    app.add_option("--target", c.target);
-    app.add_option("--fraction", c.fraction);
-    app.add_option("--seed", c.seed);
-    app.add_option("--out", out)->required();
+    for (auto* o : {app.add_option("--id", c.id), app.add_option("--path", path), app.add_option("--out", out)}) o->required();
+    app.add_option("--target", c.target), app.add_option("--fraction", c.fraction), app.add_option("--seed", c.seed);
     app.add_option("--threads", threads);
     std::vector<char*> argv{const_cast<char*>("biaxial_envelope")};
     for (auto& a : args) argv.push_back(a.data());
@@ -109,42 +100,31 @@ int main(int argc, char** argv) {
         // Resolved once here (a bad folder is refused before any case runs); the cases get it absolute.
         s.materials.parameters = std::filesystem::absolute(s.materials.dir()).lexically_normal().string();
         const auto spec = rve_spec(s, s.seed);
+        const auto ma = examples::materials_args(s.materials);
         const auto t0 = std::chrono::steady_clock::now();
         const std::filesystem::path dir = c.out;
         claim_envelope_folder(dir, s.text(spec));
         auto args_of = [&](const EnvelopeCase& e) {
-            return std::vector<std::string>{"--id", e.id, "--path", to_string(e.path), "--target", fmt::format("{}", e.target),
-                                            "--fraction", fmt::format("{}", e.fraction), "--seed", std::to_string(e.seed),
-                                            "--size-um", fmt::format("{}", s.size_um), "--rate", fmt::format("{}", s.rate),
-                                            "--dt-factor", fmt::format("{}", s.dt_factor), "--parameters",
-                                            s.materials.parameters, "--sigma0", fmt::format("{}", s.materials.sigma0),
-                                            "--out", "{out}"};
+            std::vector<std::string> a{"--id", e.id, "--path", to_string(e.path), "--target", fmt::format("{}", e.target),
+                                       "--fraction", fmt::format("{}", e.fraction), "--seed", std::to_string(e.seed),
+                                       "--size-um", fmt::format("{}", s.size_um), "--rate", fmt::format("{}", s.rate),
+                                       "--dt-factor", fmt::format("{}", s.dt_factor), "--out", "{out}"};
+            return a.insert(a.end(), ma.begin(), ma.end()), a;
         };
         sweep::Options opt;
-        opt.workers = workers;
-        if (app.count("--threads")) opt.threads_per_case = static_cast<unsigned>(c.threads);
+        opt.workers = workers, opt.threads_per_case = app.count("--threads") ? static_cast<unsigned>(c.threads) : 0u;
         if (!c.quiet) opt.on_progress = sweep::progress_printer(stdout);
         std::vector<std::uint64_t> seeds(s.seeds);
-        std::iota(seeds.begin(), seeds.end(), s.seed);
+        std::iota(seeds.begin(), seeds.end(), s.seed);  // RVEs #seed .. #seed+N-1
         auto env = run_envelope_sweep(dir, seeds, plan, args_of, opt);
-        auto& [pts, problems, cases] = env;
-        io::JsonSummary js;
-        js.set("cases", cases).set("points", pts.size()).set("size_um", s.size_um).set("seeds", s.seeds);
-        js.set("matrix_file", spec.materials.matrix_file).set("fibre_file", spec.materials.fibre_file);
-        js.set("sigma0_Pa", s.materials.sigma0);
-        if (std::any_of(pts.begin(), pts.end(), [](const EnvelopePoint& p) { return p.uniaxial(); })) try {
-                const auto st = uniaxial_strengths(pts);
-                js.set("Yt_Pa", st.Yt).set("Yc_Pa", st.Yc).set("St_Pa", st.St);
-                if (is_lead_process())
-                    write_envelope_files(dir, pts, st, fmt::format("{:g} um RVE #{}{}", s.size_um, s.seed,
-                                                                   s.seeds > 1 ? fmt::format("-#{}", s.seed + s.seeds - 1) : ""));
-            } catch (const InvalidArgument& e) {
-                problems.push_back(e.what());
-            }
-        js.set("wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-        js.set("complete", problems.empty());
-        for (std::size_t i = 0; i < problems.size(); ++i) js.set(fmt::format("problem_{}", i + 1), problems[i]);
-        if (is_lead_process()) js.write(dir / "summary.json"), fmt::print("wrote {}: {} of {} cases\n", c.out, pts.size(), cases);
-        if (!problems.empty()) throw examples::RunFailed(fmt::format("{} problem(s), first: {}", problems.size(), problems.front()));
+        io::JsonSummary settings;
+        settings.set("size_um", s.size_um).set("seeds", s.seeds);
+        examples::set_materials_summary(settings, spec);
+        const auto title = fmt::format("{:g} um RVE #{}{}", s.size_um, s.seed, s.seeds > 1 ? fmt::format("-#{}", s.seed + s.seeds - 1) : "");
+        const auto js = envelope_summary(dir, env, std::move(settings), title,
+                                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        if (is_lead_process()) js.write(dir / "summary.json"), fmt::print("wrote {}: {} of {} cases\n", c.out, env.points.size(), env.cases);
+        if (!env.problems.empty())
+            throw examples::RunFailed(fmt::format("{} problem(s), first: {}", env.problems.size(), env.problems.front()));
     });
 }

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace examples {
 
@@ -55,10 +56,18 @@ inline std::string materials_text(const crackle::specimen::RveSpec& spec) {
 }
 
 // What the RVE was built from and what the installation did, for a run's summary.json.
-inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::specimen::RveSpec& spec,
-                                  const crackle::specimen::Rve& rve) {
+// The materials' files and sigma0 (a driver's summary); with the RVE, what bonding did too.
+inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::specimen::RveSpec& spec) {
     js.set("matrix_file", spec.materials.matrix_file).set("fibre_file", spec.materials.fibre_file);
     js.set("sigma0_Pa", spec.bonding.installed.target);
+}
+// The options that give a case process the same materials.
+inline std::vector<std::string> materials_args(const MaterialsOptions& o) {
+    return {"--parameters", o.parameters, "--sigma0", fmt::format("{}", o.sigma0)};
+}
+inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::specimen::RveSpec& spec,
+                                  const crackle::specimen::Rve& rve) {
+    set_materials_summary(js, spec);
     js.set("wall_stress_before_Pa", rve.bonding.installed.before).set("wall_stress_after_Pa", rve.bonding.installed.after);
     js.set("install_radius_factor", rve.bonding.installed.radius_factor);
     js.set("matrix_bonds", rve.counts.matrix_bonds).set("fibre_bonds", rve.counts.fibre_bonds);

@@ -29,7 +29,9 @@ namespace examples {
 struct TransverseCli {
     CommonOptions common;
     MaterialsOptions materials{};
-    double size_um = 63.0, vf = 0.6, porosity = 0.17, frame_strain = 1e-3, max_strain = 0.0;
+    // Porosity: the packing's default (0.16, as make_rve, rve_study and the calibration samples);
+    // see examples/biaxial_envelope.cpp's rve_spec for why not 0.17.
+    double size_um = 63.0, vf = 0.6, porosity = crackle::specimen::PackingSpec{}.porosity, frame_strain = 1e-3, max_strain = 0.0;
     crackle::experiment::TransverseTest<crackle::specimen::RveModel> test{};
 };
 
@@ -38,7 +40,7 @@ inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
     app.add_option("--size-um", o.size_um, "side of the square RVE (um); the paper's is 63")
         ->check(number_in(10.0, 200.0))->capture_default_str();
     app.add_option("--vf", o.vf, "fibre volume fraction")->check(number_in(0.0, 0.7, true))->capture_default_str();
-    app.add_option("--porosity", o.porosity, "packing porosity (0.16 locks in a stress that breaks interfaces)")
+    app.add_option("--porosity", o.porosity, "packing porosity (with --sigma0 0, 0.16 locks in a wall stress that breaks interfaces)")
         ->check(number_in(0.1, 0.3))->capture_default_str();
     app.add_option("--strain-per-transit", t.strain_per_transit,
                    "loading rate once damage starts: strain per wave transit (docs/rve_experiments.md)")

@@ -12,11 +12,14 @@
 #include "crackle/damage.hpp"
 #include "crackle/experiment/biaxial.hpp"
 #include "crackle/experiment/envelope_plot.hpp"
+#include "crackle/experiment/envelope_sweep.hpp"
+#include "crackle/io/json.hpp"
 #include "crackle/io/png.hpp"
 #include "crackle/specimen/rve.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -89,6 +92,25 @@ inline void write_envelope_files(const std::filesystem::path& dir, std::span<con
     detail::write_svg_and_png(dir / "matrix_cracks.svg",
                               bar_chart_svg(title + ": matrix cracks per case (Fig 22)", "matrix cracks",
                                             damage_bars(pts, [](const EnvelopePoint& p) { return p.matrix_cracks; }), "#333333"));
+}
+
+// The driver's summary of a finished sweep, after the `js` it is given (the run's settings):
+// cases, points, Yt/Yc/St (and, on the lead process, the envelope files titled `title`),
+// wall_s, complete, problem_N. Missing uniaxial strengths are a problem, not an exception.
+inline io::JsonSummary envelope_summary(const std::filesystem::path& dir, EnvelopeSweep& env, io::JsonSummary js,
+                                        const std::string& title, double wall_seconds) {
+    auto& [pts, problems, cases] = env;
+    js.set("cases", cases).set("points", pts.size());
+    if (std::any_of(pts.begin(), pts.end(), [](const EnvelopePoint& p) { return p.uniaxial(); })) try {
+            const auto st = uniaxial_strengths(pts);
+            js.set("Yt_Pa", st.Yt).set("Yc_Pa", st.Yc).set("St_Pa", st.St);
+            if (is_lead_process()) write_envelope_files(dir, pts, st, title);
+        } catch (const InvalidArgument& e) {
+            problems.push_back(e.what());
+        }
+    js.set("wall_s", wall_seconds).set("complete", problems.empty());
+    for (std::size_t i = 0; i < problems.size(); ++i) js.set(fmt::format("problem_{}", i + 1), problems[i]);
+    return js;
 }
 
 }  // namespace crackle::experiment
