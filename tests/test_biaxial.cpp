@@ -20,24 +20,8 @@ using namespace crackle::experiment;
 
 namespace {
 
-using LatticeModel = test::BondModel<damping::Local>;
-
-LatticeModel lattice() {
-    const double r = 0.25e-6;
-    const auto lat = specimen::make_hex_lattice({16, 24, r, 2500.0, 0});
-    law::BondMaterial b;
-    b.normal_stiffness = 4e9;
-    b.stiffness_ratio = 5.0;
-    b.tensile_strength = 30e6;
-    b.shear_strength = 60e6;
-    LatticeModel m{law::ParallelBond(b)};
-    for (const auto& x : lat.positions) m.add_particle({x, r, 2500.0});
-    for (const auto& [i, j] : lat.neighbours) m.bond<law::ParallelBond>(i, j);
-    return m;
-}
-
 BiaxialResult run(BiaxialPath path, double target = 0.0, bool pure_shear = true) {
-    auto m = lattice();
+    auto m = test::breakable_hex_lattice();
     BiaxialTest t;
     t.path = path;
     t.target = target;
@@ -127,7 +111,7 @@ TEST_CASE("biaxial: proportional loading keeps its stress ratio") {
 }
 
 TEST_CASE("biaxial: bad options are refused by name") {
-    auto m = lattice();
+    auto m = test::breakable_hex_lattice();
     BiaxialTest t;
     t.path = BiaxialPath::path_a;
     CHECK_THROWS_WITH_AS(run_biaxial_test(m, t), doctest::Contains("path_a target"), InvalidArgument);

@@ -25,25 +25,9 @@ using namespace crackle::experiment;
 
 namespace {
 
-using LatticeModel = test::BondModel<damping::Local>;
-
-LatticeModel lattice() {
-    const double r = 0.25e-6;
-    const auto lat = specimen::make_hex_lattice({16, 24, r, 2500.0, 0});
-    law::BondMaterial b;
-    b.normal_stiffness = 4e9;
-    b.stiffness_ratio = 5.0;
-    b.tensile_strength = 30e6;
-    b.shear_strength = 60e6;
-    LatticeModel m{law::ParallelBond(b)};
-    for (const auto& x : lat.positions) m.add_particle({x, r, 2500.0});
-    for (const auto& [i, j] : lat.neighbours) m.bond<law::ParallelBond>(i, j);
-    return m;
-}
-
 // Runs the case on a fresh lattice and brings its point back through summary.json's text.
 EnvelopePoint run_case(const EnvelopeCase& c) {
-    auto m = lattice();
+    auto m = test::breakable_hex_lattice();
     const auto r = run_biaxial_test(m, {.path = c.path, .target = c.target, .strain_per_transit = 2e-4});
     io::JsonSummary js;
     envelope_point(c, r).to_summary(js);

@@ -67,6 +67,7 @@ public:
     static_assert(Integrator<IntegratorP, Particles>, "the integrator policy must model crackle::Integrator");
     using Neighbour = std::conditional_t<has_contacts, NeighbourP, neighbour::None>;
     using Events = std::conditional_t<has_events, EventLog<D>, NoEventLog<D>>;
+    using ContactLaw = typename first_contact_law<L...>::type;  // meaningful where has_contacts
     using Kinematics = crackle::Kinematics<D, has_rotation>;
 
     Model() = default;
@@ -204,17 +205,10 @@ public:
     void rebuild() {
         crackle::check_masses(particles_);  // set by hand, maybe
         rebuild_trigger_.mark(particles_.position);
-        if constexpr (has_contacts) {
-            using Contact = typename first_contact_law<L...>::type;
-            neighbour_.build(particles_.position, particles_.radius, candidates_);
-            merge_contacts(pair_set<Contact>(), candidates_, particles_);
-            std::apply([&](const auto&... s) { leave_bonded_contacts(pair_set<Contact>(), particles_, s...); }, pairs_);
-        }
+        if constexpr (has_contacts) rebuild_contacts(pair_set<ContactLaw>(), neighbour_, candidates_, particles_, pairs_);
         const double skin = neighbour_.skin(particles_.radius);
         for (auto& w : walls_) update_wall_candidates(w, particles_.position, particles_.radius, skin);
-        for_each_pair_set([&](auto& set) {
-            if (set.removed_count() * 8 > set.size()) set.compact();
-        });
+        for_each_pair_set([](auto& set) { set.compact_if_sparse(); });
         if (dirty_) for_each_pair_set([](const auto& set) { reject_duplicate_bonds(set); });
         dirty_ = false;
     }
@@ -294,8 +288,8 @@ private:
     void on_outcome(Set& set, std::size_t k, PairOutcome o) {
         using Law = std::remove_cvref_t<decltype(set.law)>;
         record_outcome(events_, set, k, o, particles_, dt(), step_, time_, static_cast<std::uint8_t>(index_of<Law>()));
-        if constexpr (has_contacts && LeavesBondedContacts<typename first_contact_law<L...>::type>)
-            if (removes_pair(o) && pair_set<typename first_contact_law<L...>::type>().law.leaves_any_bonded())
+        if constexpr (has_contacts && LeavesBondedContacts<ContactLaw>)
+            if (removes_pair(o) && pair_set<ContactLaw>().law.leaves_any_bonded())
                 dirty_ = true;  // the broken bond's contact takes over at the next step's rebuild
     }
     void apply_walls() {

@@ -80,6 +80,10 @@ public:
     }
 
     // Drop removed pairs, keeping the order of the rest.
+    // The engine's rule: compact once more than 1/8 of the pairs are removed.
+    void compact_if_sparse() {
+        if (removed_count_ * 8 > size()) compact();
+    }
     void compact() {
         if (removed_count_ == 0) return;
         std::size_t w = 0;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -78,6 +79,16 @@ void leave_bonded_contacts(PairSet<Contact, D>& contacts, const Particles& p, co
             }
         }
     }
+}
+
+// The whole contact rebuild: fresh candidates from the neighbour search, merged into the
+// contact set with their history, then bonded pairs left to their bonds where asked.
+template <class Contact, int D, class Neighbour, class Particles, class... Sets>
+void rebuild_contacts(PairSet<Contact, D>& contacts, Neighbour& search, std::vector<IndexPair>& candidates,
+                      const Particles& p, const std::tuple<Sets...>& all_sets) {
+    search.build(p.position, p.radius, candidates);
+    merge_contacts(contacts, candidates, p);
+    std::apply([&](const auto&... s) { leave_bonded_contacts(contacts, p, s...); }, all_sets);
 }
 
 }  // namespace crackle
