@@ -27,6 +27,7 @@
 // 45 + phi/2 = 56.5 deg); shear: the band direction counterclockwise from +x, in [0, 180).
 #include "crackle/damage.hpp"
 #include "crackle/experiment/curve_metrics.hpp"
+#include "crackle/experiment/damage_hold.hpp"
 #include "crackle/experiment/damage_columns.hpp"
 #include "crackle/experiment/rate_control.hpp"
 #include "crackle/experiment/strain_triggers.hpp"
@@ -57,6 +58,7 @@ struct TransverseTest {
     TransverseKind kind = TransverseKind::compression;
     double strain_per_transit = 1e-5;  // quasi-static default: see docs/rve_experiments.md
     AdaptiveRate adaptive{};           // fast while elastic (experiment/rate_control.hpp); off by default
+    DamageHoldOptions hold{};          // stop the boundary while pairs break (experiment/damage_hold.hpp)
     double dt_factor = 2.0;            // dt = dt_factor x critical (density scaling above 0.8)
     double damping = 0.7;              // local damping alpha
     double wave_modulus = 16e9;        // Pa, E_ref of the wave speed (about the lamina's E2)
@@ -108,6 +110,7 @@ struct TransverseResult {
     double strain_rate = 0.0, boundary_velocity = 0.0;  // 1/s; m/s of each platen or edge (the slow rate)
     double fast_velocity = 0.0;                         // m/s while elastic; 0: constant rate
     RateSwitch rate_switch;
+    DamageHoldState hold;
     double dt = 0.0, critical_dt = 0.0, max_mass_factor = 1.0;
     bool density_scaled = false;
     std::int64_t steps = 0;
@@ -122,6 +125,9 @@ inline void validate(const auto& o) {
     require_positive("wave_modulus (Pa)", o.wave_modulus);
     require_positive("release_per_transit", o.release_per_transit);
     validate(o.adaptive);
+    validate(o.hold);
+    if (o.hold.enabled && o.adaptive.enabled(o.strain_per_transit))
+        throw InvalidArgument("transverse test: the adaptive rate and the damage hold are exclusive; set one");
     require_in_range("final_drop", o.final_drop, 1e-3, 0.999);
     require_non_negative("arm_strain", o.arm_strain);
     require_non_negative("max_strain", o.max_strain);
@@ -254,6 +260,11 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
                                                 monitor.strain, arm);
         loadings.push_back(rate.get());
     }
+    std::unique_ptr<DamageHold<M>> hold;
+    if (opt.hold.enabled) {
+        hold = std::make_unique<DamageHold<M>>(model, opt.hold, r.boundary_velocity, r.transit_time / model.dt(), set_speed);
+        loadings.push_back(hold.get());
+    }
     if (opt.on_start) opt.on_start(model);
     protocol::LoadTestOptions lo;
     lo.label = label;
@@ -300,6 +311,13 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     r.maps = maps.triggers();
     r.first_event = damage.first_event();
     if (rate) r.rate_switch = rate->state();
+    if (hold) {
+        r.hold = hold->state();
+        if (r.hold.forced_resumes > 0)
+            r.warnings.push_back(fmt::format("[{}] {} of {} damage holds ended by max_hold_transits ({}) while pairs "
+                                             "still broke: not quasi-static there", label, r.hold.forced_resumes,
+                                             r.hold.holds, opt.hold.max_hold_transits));
+    }
     r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
 }
