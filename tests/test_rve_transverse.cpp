@@ -158,8 +158,10 @@ MatrixModuli matrix_moduli(const RveModel& sample) {
 
 // The shear fix: with the edges' x free (drive_shear alone, before the fix) the block took the
 // imposed shear as a rigid rotation and the square sample read G = 0.20 GPa, 13 % of
-// E / (2 (1 + nu)). Held, it reads 63 % (square) and 71 % (15 x 30 um) on the calibrated matrix
-// (71 and 76 % on Table 2's placeholder matrix). What remains is not the
+// E / (2 (1 + nu)). Driven, it reads 61 % (square) and 69 % (15 x 30 um) on the calibrated
+// matrix in pure shear (the runner's default since session 4; with x fixed 63 and 71 %, so
+// -4.2 and -3.4 % in G: the fixed edges' confinement stiffened it; 71 and 76 % fixed on Table
+// 2's placeholder matrix). What remains is not the
 // protocol's rotation: free top and bottom (O(W / H): -6 % at H / W = 2.9 on a lattice,
 // test_loading_edges) and the packing being bimodular - contacts push but do not pull, so the
 // same square driven by its edges reads E 3.83 GPa in tension and 4.77 in compression (y held),
@@ -178,7 +180,7 @@ TEST_CASE("rve shear: a fibre-free RVE gives the matrix shear modulus, closer on
     CHECK(tall.g / tall.g_iso() > square.g / square.g_iso());
 }
 
-// The runner holds the edges' x itself (drive_normal(0)); Edges::drive_shear leaves the normal
+// The runner drives the edges' x itself (the normal servo, or drive_normal(0)); Edges::drive_shear leaves the normal
 // direction alone, because biaxial path B shears with x free on purpose. This pins that
 // contract: a default that fixed x would silently confine path B's lateral expansion.
 TEST_CASE("edges: drive_shear leaves the normal direction as it was") {
@@ -191,6 +193,39 @@ TEST_CASE("edges: drive_shear leaves the normal direction as it was") {
     e2.drive_normal(2e-3);
     e2.drive_shear(1e-3);
     for (const auto i : e2.right()) CHECK(m.particles().velocity[i].x() == doctest::Approx(2e-3));
+}
+
+// Pure shear (the default): the edges' x servoed so that sigma22 stays at 0. With x fixed (the
+// paper's boundary) the shear band's dilatancy is confined: sigma22 builds up in compression and
+// the confinement raises tau. At this fast rate the servo (proportional) lags the dilatancy by a
+// steady error of about rate x 2 E_ref tau / s, -0.31 MPa here: 2.0 % of tau at the peak (fixed: -12.6 MPa, 70 %); it
+// shrinks with the rate (1e-5 per transit: 20x less).
+TEST_CASE("rve shear: the normal servo keeps sigma22 near 0 at the peak, a fixed normal does not") {
+    auto run = [](bool pure) {
+        auto rve = make_rve(small(1));
+        auto t = fast(experiment::TransverseKind::shear);
+        t.pure_shear = pure;
+        return experiment::run_transverse_test(rve.model, t);
+    };
+    const auto pure = run(true), fixed = run(false);
+    MESSAGE("pure: tau ", pure.curve.strength, " sigma22 ", pure.sigma22_at_peak, " G ", pure.curve.modulus);
+    MESSAGE("fixed: tau ", fixed.curve.strength, " sigma22 ", fixed.sigma22_at_peak, " G ", fixed.curve.modulus);
+    REQUIRE(pure.complete);
+    REQUIRE(fixed.complete);
+    CHECK(std::abs(pure.sigma22_at_peak) < 0.05 * pure.curve.strength);
+    CHECK(std::abs(fixed.sigma22_at_peak) > 0.05 * fixed.curve.strength);
+    CHECK(fixed.sigma22_at_peak < 0.0);
+    CHECK(fixed.curve.strength > pure.curve.strength);
+    for (const auto* r : {&pure, &fixed}) {
+        CHECK(r->sigma22_at_peak == r->records.at(r->curve.peak_record, "sigma22_Pa"));
+        CHECK(r->sigma22_at_peak == r->records.at(r->curve.peak_record, "edge_normal_stress_Pa"));
+    }
+    // The servo lets the edges move apart (the band dilates); fixed, they never move along x.
+    CHECK(pure.records.at(pure.curve.peak_record, "edge_normal_strain") > 0.0);
+    for (const double e : fixed.records.column("edge_normal_strain")) CHECK(e == 0.0);
+    // Pinned from these runs (2e-4 per transit, dt 2): 3 % regression bands, as compression's.
+    CHECK(pure.curve.strength == doctest::Approx(15.14e6).epsilon(0.03));
+    CHECK(fixed.curve.strength == doctest::Approx(17.95e6).epsilon(0.03));
 }
 
 // The adaptive rate (experiment/rate_control.hpp): fast until the first broken pair, then the
@@ -254,4 +289,7 @@ TEST_CASE("rve test: bad settings are refused, naming the setting and the value"
     bad = t;
     bad.final_drop = 1.5;
     CHECK(message(bad).find("final_drop") != std::string::npos);
+    bad = t;
+    bad.normal_servo_transits = std::nan("");
+    CHECK(message(bad).find("normal_servo_transits") != std::string::npos);
 }

@@ -6,7 +6,8 @@
 //   damage_counts.csv     strain, stress, debonds, matrix tensile / shear cracks, fibre breaks
 //   damage_map_<e>pct.svg damage maps at the --maps-at strains, and damage_map_final.svg
 //   frames.pvd + frames_NNNNNN.vtp  VTK frames every --frame-strain
-//   summary.json          flat: strength_Pa, strain_at_peak, failure_strain, E_Pa or G_Pa, ...,
+//   summary.json          flat: strength_Pa, strain_at_peak, failure_strain, E_Pa or G_Pa (shear:
+//                         sigma22_at_peak_Pa, pure_shear), ...,
 //                         matrix_file, fibre_file, sigma0_Pa (materials.hpp)
 #include "cli.hpp"
 #include "materials.hpp"
@@ -141,11 +142,15 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
                "{} {:.3g} GPa; {} debonds, {} matrix cracks, {} fibre breaks\n", r.particles, r.steps, r.dt,
                r.wall_seconds, maxc * 1e-6, r.curve.strain_at_peak, r.curve.failure_strain, comp ? "E" : "G",
                r.curve.modulus * 1e-9, r.at_end.debondings(), r.at_end.matrix_cracks(), r.at_end.fibre_breaks());
+    if (!comp)
+        fmt::print("sigma22 at the peak {:.2f} MPa ({})\n", r.sigma22_at_peak * 1e-6,
+                   t.pure_shear ? "servoed to 0: pure shear" : "edges' x fixed");
     for (const auto& w : r.warnings) fmt::print(stderr, "warning: {}\n", w);
     io::JsonSummary js;
     js.set("test", to_string(t.kind)).set("strength_Pa", r.curve.strength).set("strain_at_peak", r.curve.strain_at_peak);
     js.set("failure_strain", r.curve.failure_strain).set(comp ? "E_Pa" : "G_Pa", r.curve.modulus);
     if (comp) js.set("nu", r.curve.poisson_ratio);
+    else js.set("sigma22_at_peak_Pa", r.sigma22_at_peak).set("pure_shear", t.pure_shear);
     js.set("crack_angle_deg", r.band_at_peak.inclination_deg).set("crack_angle_end_deg", r.band_at_end.inclination_deg);
     js.set("debonds", r.at_end.debondings()).set("matrix_cracks", r.at_end.matrix_cracks());
     js.set("matrix_tensile_cracks", r.at_end[DamageType::matrix_crack_tension]);

@@ -3,8 +3,12 @@
 // Figs 10-16), one runner for both:
 //  - compression: two frictionless platens along y (Platens), lateral sides free;
 //  - shear: the particles of the left and right edges driven tangentially (along y) at constant
-//    velocity, in opposite directions, their x held (Edges::drive_shear, paper 4.3: with x free
-//    the block rotates rigidly and G reads ~8x low); top and bottom free.
+//    velocity, in opposite directions, top and bottom free. Their x is velocity-driven, never
+//    free (paper 4.3: with x free the block rotates rigidly and G reads ~8x low): with
+//    `pure_shear` (default) at the speed that keeps sigma22 at 0 (NormalServo, as the
+//    envelope's C2), else held fixed - the paper's boundary, where the shear band's dilatancy
+//    is confined and loads sigma22 in compression (30 um RVE #1: docs/rve_experiments.md).
+//    sigma22 is the sigma22_Pa column (= edge_normal_stress_Pa) and the result's sigma22_at_peak.
 // The RVE's packing walls (make_rve keeps them) would confine it: they back away slowly until
 // they touch nothing, are removed, and the RVE is relaxed to rest before loading; the result
 // says how many were removed and how many damage events the release caused (see
@@ -26,6 +30,7 @@
 // band normal's angle from the loading axis, folded into [0, 90] (the paper's 53 deg, Eq 26's
 // 45 + phi/2 = 56.5 deg); shear: the band direction counterclockwise from +x, in [0, 180).
 #include "crackle/damage.hpp"
+#include "crackle/experiment/biaxial_loadings.hpp"
 #include "crackle/experiment/curve_metrics.hpp"
 #include "crackle/experiment/damage_columns.hpp"
 #include "crackle/experiment/rate_control.hpp"
@@ -78,6 +83,9 @@ struct TransverseTest {
     std::filesystem::path csv{};                // the record table as it is written
     std::string label{};                        // default: the kind
     protocol::ProgressCallback on_progress{};
+    // Shear: sigma22 servoed to 0 by the edges' normal speed (pure shear); false: x fixed.
+    bool pure_shear = true;
+    double normal_servo_transits = 0.5;  // the servo's time constant in wave transits (as biaxial's)
 };
 
 struct CrackBand {
@@ -112,6 +120,7 @@ struct TransverseResult {
     bool density_scaled = false;
     std::int64_t steps = 0;
     double wall_seconds = 0.0;
+    double sigma22_at_peak = 0.0;  // Pa, shear: the edges' normal stress at the peak record (tension +)
 };
 
 namespace detail {
@@ -126,6 +135,7 @@ inline void validate(const auto& o) {
     require_non_negative("arm_strain", o.arm_strain);
     require_non_negative("max_strain", o.max_strain);
     require_non_negative("band_width (m)", o.band_width);
+    require_positive("normal_servo_transits", o.normal_servo_transits);
     if (o.records < 10) throw_invalid("records", static_cast<double>(o.records), "must be >= 10");
     protocol::validate(o.window, "transverse test");
 }
@@ -217,6 +227,7 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     } else {
         edges = std::make_unique<protocol::Edges<M>>(model);
         r.loaded_length = edges->separation();
+        edges->drive_normal(0.0);  // never free; the servo takes it over when pure_shear
     }
     r.transit_time = r.loaded_length / r.wave_speed;
     r.strain_rate = opt.strain_per_transit / r.transit_time;
@@ -225,9 +236,22 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     if (adaptive) r.fast_velocity = r.boundary_velocity * opt.adaptive.fast_per_transit / opt.strain_per_transit;
     auto set_speed = [&](double v) {
         if (comp) platens->set_wall_speed(v);
-        else edges->drive_normal(0.0), edges->drive_shear(v);
+        else edges->drive_shear(v);
     };
     set_speed(r.boundary_velocity);
+    // Its speed cap: twice the fastest drive, as biaxial's servo_speed_factor default.
+    std::unique_ptr<NormalServo<M>> servo;
+    std::unique_ptr<StressColumns<M>> stress_columns;
+    if (!comp) {
+        stress_columns = std::make_unique<StressColumns<M>>([&e = *edges] { return e.normal_stress(); },
+                                                            [&e = *edges] { return e.shear_stress(); });
+        if (opt.pure_shear) {
+            servo = std::make_unique<NormalServo<M>>(*edges, 0.0, opt.wave_modulus,
+                                                     opt.normal_servo_transits * r.transit_time,
+                                                     2.0 * std::max(r.boundary_velocity, r.fast_velocity));
+            servo->start();
+        }
+    }
     monitor = comp ? platens->monitor() : edges->shear_monitor();
     // Records and the step estimate are paced at the speed the run starts with (the fast one
     // when adaptive: records then come denser in strain once the rate drops).
@@ -247,6 +271,8 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     StrainTriggers<M> frames(opt.frames_at, monitor.strain, opt.on_frame, "frames_at strain");
     std::vector<protocol::Loading<M>*> loadings{comp ? static_cast<protocol::Loading<M>*>(platens.get()) : edges.get(),
                                                 &damage, &maps, &frames};
+    if (servo) loadings.push_back(servo.get());
+    if (stress_columns) loadings.push_back(stress_columns.get());
     const double arm = std::min(opt.arm_strain, 0.5 * max_strain);
     std::unique_ptr<RateControl<M>> rate;
     if (adaptive) {
@@ -289,6 +315,7 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
                                          "> {:.3g}, {} records): load slower", label, r.curve.window.max_energy_ratio,
                                          opt.quasi_static_threshold, r.curve.window.rows.size()));
     r.peak_step = step0 + static_cast<std::int64_t>(r.records.at(r.curve.peak_record, "step"));
+    if (!comp) r.sigma22_at_peak = r.records.at(r.curve.peak_record, "sigma22_Pa");
     const auto& ev = model.events().events();
     const std::span<const PairEvent<2>> mine(ev.data() + damage.first_event(), ev.size() - damage.first_event());
     r.at_peak = count_damage<M>(mine, r.peak_step);
