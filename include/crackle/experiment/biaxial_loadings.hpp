@@ -1,5 +1,6 @@
 #pragma once
 // Two small loadings of the biaxial tests (biaxial.hpp):
+//  - EdgeServo: the form both servos below share (a speed from a stress error; see the class).
 //  - RatioServo: drives the edge shear so that tau23 follows ratio x |sigma22| while the normal
 //    load rises (proportional loading at a fixed stress ratio). Before each step the edges' shear
 //    speed is set from the error, v = G (ratio |sigma22| - tau23), capped at max_speed, with
@@ -26,76 +27,93 @@
 #include <cstdint>
 #include <cmath>
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
 namespace crackle::experiment {
 
-template <class M>
-class RatioServo : public protocol::Loading<M> {
-public:
-    RatioServo(protocol::Edges<M>& edges, std::function<double()> sigma22, double ratio, double stiffness,
-               double alpha, double max_speed)
-        : edges_(edges), sigma22_(std::move(sigma22)), ratio_(std::abs(ratio)), stiffness_(stiffness), alpha_(alpha),
-          max_speed_(max_speed) {
-        require_positive("ratio servo |ratio|", ratio_);
-        require_positive("ratio servo stiffness (Pa)", stiffness_);
-        require_in_range("ratio servo alpha", alpha_, 1e-6, 1.0);
-        require_positive("ratio servo max_speed (m/s)", max_speed_);
-    }
-
-    void start() { active_ = true; }
-    double speed() const { return speed_; }
-
-    void before_step(M& model) override {
-        if (!active_) return;
-        const double error = ratio_ * std::abs(sigma22_()) - edges_.shear_stress();
-        const double gain = alpha_ * edges_.separation() / (2.0 * stiffness_ * model.dt());
-        speed_ = std::clamp(gain * error, -max_speed_, max_speed_);
-        edges_.drive_shear(speed_);
-    }
-    void columns(const M&, protocol::RecordRow& row) const override { row.add("ratio_servo_speed_m_s", speed_); }
-
-private:
-    protocol::Edges<M>& edges_;
-    std::function<double()> sigma22_;
-    double ratio_, stiffness_, alpha_, max_speed_;
-    double speed_ = 0.0;
-    bool active_ = false;
+// The one form of both servos: before each step the edges' speed along `axis` is set from a
+// stress error (Pa), v = clamp(alpha s error / (2 E_ref T), +-max_speed). A speed v changes the
+// edge strain at 2 v / s, so with a stiffness E_ref the error decays at alpha / T: T a fixed time
+// constant, or (0) the model's time step, the error then shrinking by alpha per step.
+struct ServoGain {
+    double stiffness = 0.0;      // Pa, E_ref
+    double alpha = 1.0;          // relaxation factor, (0, 1]
+    double time_constant = 0.0;  // s; 0: one time step
 };
 
 template <class M>
-class NormalServo : public protocol::Loading<M> {
+class EdgeServo : public protocol::Loading<M> {
 public:
-    NormalServo(protocol::Edges<M>& edges, double target, double stiffness, double time_constant, double max_speed)
-        : edges_(edges), target_(require_finite("normal servo target sigma22 (Pa)", target)), stiffness_(stiffness),
-          tau_(time_constant), max_speed_(max_speed) {
-        require_positive("normal servo stiffness (Pa)", stiffness_);
-        require_positive("normal servo time constant (s)", tau_);
-        require_positive("normal servo max_speed (m/s)", max_speed_);
+    // `name` prefixes the messages ("normal servo stiffness (Pa)") and names the speed column.
+    EdgeServo(protocol::Edges<M>& edges, int axis, std::function<double()> error, const ServoGain& gain,
+              double max_speed, std::string name)
+        : edges_(edges), axis_(axis), error_(std::move(error)), gain_(gain), max_speed_(max_speed),
+          name_(std::move(name)), column_(name_) {
+        require_positive(name_ + " stiffness (Pa)", gain_.stiffness);
+        require_in_range(name_ + " alpha", gain_.alpha, 1e-6, 1.0);
+        require_non_negative(name_ + " time constant (s)", gain_.time_constant);
+        require_positive(name_ + " max_speed (m/s)", max_speed_);
+        std::replace(column_.begin(), column_.end(), ' ', '_');
+        column_ += "_speed_m_s";
     }
+
     void start() { active_ = true; }
     void stop() { active_ = false; }
     double speed() const { return speed_; }
 
-    void before_step(M&) override {
+    void before_step(M& model) override {
         if (!active_) return;
-        const double gain = edges_.separation() / (2.0 * stiffness_ * tau_);
-        speed_ = std::clamp(gain * (target_ - edges_.normal_stress()), -max_speed_, max_speed_);
-        edges_.drive_normal(speed_);
+        const double t = gain_.time_constant > 0.0 ? gain_.time_constant : model.dt();
+        const double gain = gain_.alpha * edges_.separation() / (2.0 * gain_.stiffness * t);
+        speed_ = std::clamp(gain * error_(), -max_speed_, max_speed_);
+        if (axis_ == protocol::Edges<M>::shear_axis) edges_.drive_shear(speed_);
+        else edges_.drive_normal(speed_);
     }
     std::vector<double> saved_state() const override { return {active_ ? 1.0 : 0.0, speed_}; }
     void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 2) throw InvalidArgument(fmt::format("normal servo: checkpoint state of {} values, not 2", v.size()));
+        if (v.size() != 2) throw InvalidArgument(fmt::format("{}: checkpoint state of {} values, not 2", name_, v.size()));
         active_ = v[0] != 0.0, speed_ = v[1];
     }
-    void columns(const M&, protocol::RecordRow& row) const override { row.add("normal_servo_speed_m_s", speed_); }
+    void columns(const M&, protocol::RecordRow& row) const override { row.add(column_, speed_); }
 
 private:
     protocol::Edges<M>& edges_;
-    double target_, stiffness_, tau_, max_speed_;
+    int axis_;
+    std::function<double()> error_;
+    ServoGain gain_;
+    double max_speed_;
+    std::string name_, column_;
     double speed_ = 0.0;
     bool active_ = false;
+};
+
+// Proportional loading: the shear drive's error is ratio |sigma22| - tau23, per step (T = dt).
+template <class M>
+class RatioServo : public EdgeServo<M> {
+public:
+    RatioServo(protocol::Edges<M>& edges, std::function<double()> sigma22, double ratio, double stiffness,
+               double alpha, double max_speed)
+        : EdgeServo<M>(edges, protocol::Edges<M>::shear_axis,
+                       [&edges, s22 = std::move(sigma22), q = require_positive("ratio servo |ratio|", std::abs(ratio))] {
+                           return q * std::abs(s22()) - edges.shear_stress();
+                       },
+                       {.stiffness = stiffness, .alpha = alpha}, max_speed, "ratio servo") {}
+};
+
+// Pure shear: the normal drive's error is target - sigma22, with a time constant (> 0).
+template <class M>
+class NormalServo : public EdgeServo<M> {
+public:
+    NormalServo(protocol::Edges<M>& edges, double target, double stiffness, double time_constant, double max_speed)
+        : EdgeServo<M>(edges, protocol::Edges<M>::normal_axis,
+                       [&edges, t = require_finite("normal servo target sigma22 (Pa)", target)] {
+                           return t - edges.normal_stress();
+                       },
+                       {.stiffness = stiffness,
+                        .time_constant = require_positive("normal servo time constant (s)", time_constant)},
+                       max_speed, "normal servo") {}
 };
 
 template <class M>
