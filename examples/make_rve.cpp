@@ -7,7 +7,8 @@
 //   DIR/rve.svg (+png)  particles by phase with the fibre outlines
 //   DIR/summary.json    counts, volume fraction, times
 //
-//   make_rve --seed 1 --out out/rve1                     (63 um, V_f 0.6)
+//   make_rve --seed 1 --out out/rve1                     (63 um, V_f 0.6, porosity 0.16)
+//   make_rve --seed 1 --porosity 0.17 --size-um 30 --out out/rve1_017
 //   make_rve --seed 1 --packing out/specimen/packing.csv --out out/rve1
 #include "crackle/io/run_folder.hpp"
 #include "crackle/specimen/packing_io.hpp"
@@ -26,7 +27,7 @@ using namespace crackle;
 int main(int argc, char** argv) {
     CLI::App app{"Fibre RVE: random fibres over a bonded particle packing (paper 4.1)", "make_rve"};
     examples::CommonOptions c{.out = "out/make_rve"};
-    double size_um = 63.0, vf = 0.6;
+    double size_um = 63.0, vf = 0.6, porosity = specimen::PackingSpec{}.porosity;
     std::string packing_file;
     std::string parameters_dir;  // empty: the shipped calibration (data/parameters)
     double sigma0 = 1e6;
@@ -37,8 +38,13 @@ int main(int argc, char** argv) {
         ->check(examples::number_in(min_um, 200.0))->capture_default_str();
     app.add_option("--vf", vf, "fibre volume fraction")
         ->check(examples::number_in(0.0, specimen::max_fibre_volume_fraction, true))->capture_default_str();
+    auto* porosity_option =
+        app.add_option("--porosity", porosity, "target packing porosity, 1 - disc area / box area (the library's and "
+                                               "the calibration samples' default)")
+            ->check(examples::number_in(specimen::min_packing_porosity, specimen::max_packing_porosity))
+            ->capture_default_str();
     app.add_option("--packing", packing_file, "reuse this packing file (of the same box, from a finished make_specimen run)")
-        ->check(CLI::ExistingFile);
+        ->check(CLI::ExistingFile)->excludes(porosity_option);
     app.add_option("--parameters", parameters_dir, "folder of matrix.json and fibre.json (a finished calibration run "
                                                    "folder); default: the shipped data/parameters")
         ->check(CLI::ExistingDirectory);
@@ -54,6 +60,7 @@ int main(int argc, char** argv) {
         spec.box = size_um * 1e-6;
         spec.volume_fraction = vf;
         spec.seed = c.seed;
+        spec.packing.porosity = porosity;
         spec.packing.threads = spec.bonding.threads = c.threads;
         spec.bonding.installed.target = sigma0;
         spec.bonding.keep_walls = !release_walls;
@@ -105,6 +112,7 @@ int main(int argc, char** argv) {
         js.set("presettle_steps", rve.bonding.presettle_steps).set("relax_steps", rve.bonding.relax_steps);
         js.set("settle_displacement_m", rve.settle_displacement).set("edge_crossings", rve.edge_crossings);
         js.set("events_at_assembly", rve.model.events().size()).set("porosity", specimen::porosity(rve.packing));
+        if (packing_file.empty()) js.set("porosity_target", porosity);
         js.set("min_fibre_gap_m", rve.layout.min_gap_found).set("min_wall_gap_m", specimen::min_wall_gap(rve.layout));
         js.set("layout_iterations", rve.layout.iterations).set("time_step_s", rve.model.dt()).set("box_m", spec.box);
         js.set("periodic", rve.layout.periodic ? 1 : 0).set("packing_reused", packing_file.empty() ? 0 : 1);

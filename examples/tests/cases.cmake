@@ -68,6 +68,10 @@ crackle_example_test(calibrate_too_small calibrate EXIT 2 EXPECT "failed: calibr
                      ARGS --size-um 4 --seed 2 --threads 1 --out %WORK%/out)
 crackle_example_test(make_rve_size_1e4 make_rve EXIT nonzero EXPECT "--size-um" "1e4"
                      ARGS --size-um 1e4 --out %WORK%/out)
+crackle_example_test(make_rve_porosity_nan make_rve EXIT nonzero EXPECT "--porosity" "nan"
+                     ARGS --porosity nan --out %WORK%/out)
+crackle_example_test(make_rve_porosity_0.5 make_rve EXIT nonzero EXPECT "--porosity" "0.5"
+                     ARGS --porosity 0.5 --out %WORK%/out)
 crackle_example_test(make_specimen_size_1e4 make_specimen EXIT nonzero EXPECT "--size-um" "1e4"
                      ARGS --size-um 1e4 --out %WORK%/out)
 crackle_example_test(make_specimen_seed_negative make_specimen EXIT nonzero EXPECT "--seed" "-1"
