@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
         const auto ma = examples::materials_args(s.materials);
         const auto t0 = std::chrono::steady_clock::now();
         const std::filesystem::path dir = c.out;
-        claim_envelope_folder(dir, s.text(spec));
+        sweep::claim_folder(dir, s.text(spec));
         auto args_of = [&](const EnvelopeCase& e) {
             std::vector<std::string> a{"--id", e.id, "--path", to_string(e.path), "--target", fmt::format("{}", e.target),
                                        "--fraction", fmt::format("{}", e.fraction), "--seed", std::to_string(e.seed),
@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
         const auto title = fmt::format("{:g} um RVE #{}{}", s.size_um, s.seed, s.seeds > 1 ? fmt::format("-#{}", s.seed + s.seeds - 1) : "");
         const auto js = envelope_summary(dir, env, std::move(settings), title,
                                          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-        if (is_lead_process()) js.write(dir / "summary.json"), fmt::print("wrote {}: {} of {} cases\n", c.out, env.points.size(), env.cases);
+        if (sweep::is_lead_process()) js.write(dir / "summary.json"), fmt::print("wrote {}: {} of {} cases\n", c.out, env.points.size(), env.cases);
         if (!env.problems.empty())
             throw examples::RunFailed(fmt::format("{} problem(s), first: {}", env.problems.size(), env.problems.front()));
     });

@@ -6,8 +6,9 @@
 //   summary.json, the sweep's table.csv, and DIR/<case>/summary.json.
 //   rve_study --quick --out out/rve_study_quick       (30 and 40 um, RVEs #1-#2)
 //   rve_study --paper --out out/rve_study             (30 .. 100 um, RVEs #1-#5)
-#include "crackle/experiment/envelope_sweep.hpp"  // is_lead_process
 #include "crackle/experiment/rve_elasticity_table.hpp"
+#include "crackle/sweep/folder.hpp"
+#include "crackle/sweep/sweep.hpp"
 
 #include "support/cli.hpp"
 #include "support/pictures.hpp"
@@ -81,7 +82,7 @@ int main(int argc, char** argv) {
         const auto mat = materials_of(parameters, interface_modulus);  // refuses a bad folder before any case starts
         const auto t0 = std::chrono::steady_clock::now();
         const std::filesystem::path dir = c.out;
-        claim_envelope_folder(dir, fmt::format("rve_study vf {} matrix {} fibre {}{}", vf, mat.matrix_file, mat.fibre_file,
+        sweep::claim_folder(dir, fmt::format("rve_study vf {} matrix {} fibre {}{}", vf, mat.matrix_file, mat.fibre_file,
                                                interface_modulus > 0 ? fmt::format(" interface {}", interface_modulus) : ""));
         sweep::Sweep sw{dir};
         for (double L : sizes)
@@ -104,7 +105,7 @@ int main(int argc, char** argv) {
         for (const auto& cr : rep.cases)
             if (cr.state == sweep::CaseState::failed) problems.push_back(fmt::format("case {} failed: {}", cr.id, cr.error));
             else rows.push_back(elasticity_row_from(cr.summary, cr.id));
-        if (!is_lead_process()) return;
+        if (!sweep::is_lead_process()) return;
         io::JsonSummary js;
         js.set("cases", rep.cases.size()).set("finished", rows.size()).set("sizes", sizes.size()).set("seeds", seeds);
         js.set("vf", vf).set("interface_modulus_Pa", mat.interface.effective_modulus);

@@ -110,7 +110,7 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
 
 // biaxial_envelope's settings.txt carries materials_text: the parameter files, their digests and
 // sigma_0. Another sigma_0, or the same folder's matrix.json changed (a recalibration), must be
-// other settings, which claim_envelope_folder refuses.
+// other settings, which sweep::claim_folder refuses.
 TEST_CASE("envelope folder: a rerun with other materials or another sigma0 is refused") {
     namespace fs = std::filesystem;
     const char* base = std::getenv("CRACKLE_TEST_OUT");
@@ -126,12 +126,12 @@ TEST_CASE("envelope folder: a rerun with other materials or another sigma0 is re
     const std::string first = text(1e6);
     CHECK(first.find("matrix.json") != std::string::npos);
     CHECK(first.find("sigma0 1000000") != std::string::npos);
-    claim_envelope_folder(dir / "env", first);
-    CHECK_NOTHROW(claim_envelope_folder(dir / "env", first));  // the same settings resume
+    sweep::claim_folder(dir / "env", first);
+    CHECK_NOTHROW(sweep::claim_folder(dir / "env", first));  // the same settings resume
     CHECK(text(0.0) != first);
-    CHECK_THROWS_WITH(claim_envelope_folder(dir / "env", text(0.0)), doctest::Contains("other settings"));
+    CHECK_THROWS_WITH(sweep::claim_folder(dir / "env", text(0.0)), doctest::Contains("a sweep folder of other settings"));
     std::ofstream(dir / "parameters" / "matrix.json", std::ios::app) << "\n";  // same values, other file
     const std::string recalibrated = text(1e6);
     CHECK(recalibrated != first);
-    CHECK_THROWS_WITH(claim_envelope_folder(dir / "env", recalibrated), doctest::Contains("other settings"));
+    CHECK_THROWS_WITH(sweep::claim_folder(dir / "env", recalibrated), doctest::Contains("other settings"));
 }

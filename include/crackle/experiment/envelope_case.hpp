@@ -104,7 +104,7 @@ inline io::JsonSummary envelope_summary(const std::filesystem::path& dir, Envelo
     if (std::any_of(pts.begin(), pts.end(), [](const EnvelopePoint& p) { return p.uniaxial(); })) try {
             const auto st = uniaxial_strengths(pts);
             js.set("Yt_Pa", st.Yt).set("Yc_Pa", st.Yc).set("St_Pa", st.St);
-            if (is_lead_process()) write_envelope_files(dir, pts, st, title);
+            if (sweep::is_lead_process()) write_envelope_files(dir, pts, st, title);
         } catch (const InvalidArgument& e) {
             problems.push_back(e.what());
         }
