@@ -24,6 +24,9 @@ TEST_CASE("rve elasticity: E2, nu23, G23 from a stiffness tensor by hand") {
     // C = 10 GPa: E' = (100 - 9)/10 = 9.1 GPa, nu' = 0.3; inverse map: 9.1/0.91 = 10 GPa, 0.3/0.7.
     CHECK(rel_diff(e.E2_2d, 9.1e9) < 1e-12);
     CHECK(rel_diff(e.nu23_2d, 0.3) < 1e-12);
+    // The same isotropic part that the calibration's elastic probe reports as the material's E, nu.
+    CHECK(t.isotropic_part().E == e.E2_2d);
+    CHECK(t.isotropic_part().nu == e.nu23_2d);
     CHECK(rel_diff(e.E2, 10e9) < 1e-12);
     CHECK(rel_diff(e.nu23, 0.3 / 0.7) < 1e-12);
     CHECK(e.G23 == 3.2e9);                                 // measured C66, not derived

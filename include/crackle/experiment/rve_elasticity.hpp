@@ -54,9 +54,8 @@ inline TransverseElasticity transverse_elasticity(const protocol::TangentStiffne
         if (!(std::isfinite(v) && v > 0.0)) throw_invalid("stiffness C11, C22 or C66 (Pa)", v, "must be finite and > 0");
     if (!std::isfinite(t.C12)) throw_invalid("stiffness C12 (Pa)", t.C12, "must be finite");
     TransverseElasticity e;
-    const double c = 0.5 * (t.C11 + t.C22);
-    e.E2_2d = (c * c - t.C12 * t.C12) / c;
-    e.nu23_2d = t.C12 / c;
+    const auto iso = t.isotropic_part();
+    e.E2_2d = iso.E, e.nu23_2d = iso.nu;
     e.G23 = t.C66;
     e.G_isotropic = t.isotropic_shear();
     const auto p = paper_3d_from_2d({e.E2_2d, e.nu23_2d});

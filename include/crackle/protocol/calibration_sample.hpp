@@ -137,7 +137,7 @@ inline ShearResult shear_test(const CalibrationSample& s, const specimen::Bonded
 // calibration's elastic measure: at the 1e-3 strains of the platen and shear tests a bonded
 // packing with locked-in contact forces is bimodular (contacts open in tension, close in
 // compression), so those tests disagree on G = E/(2(1+nu)); the tangent at ~1e-5 does not.
-// E and nu of the isotropic part: C = (C11 + C22)/2, E = (C^2 - C12^2)/C, nu = C12/C (2D).
+// E and nu of the isotropic part (TangentStiffness::isotropic_part).
 struct ElasticProbe {
     double E = NAN, nu = NAN, G = NAN;  // Pa, -, Pa (G = C66, measured, not derived)
     TangentStiffness tangent;
@@ -153,9 +153,8 @@ inline ElasticProbe elastic_probe(const CalibrationSample& s, const specimen::Bo
     ElasticProbe r;
     r.tangent = tangent_stiffness(model, o);
     const auto& t = r.tangent;
-    const double c = 0.5 * (t.C11 + t.C22);
-    r.E = (c * c - t.C12 * t.C12) / c;
-    r.nu = t.C12 / c;
+    const auto iso = t.isotropic_part();
+    r.E = iso.E, r.nu = iso.nu;
     r.G = t.C66;
     for (const auto& p : t.probes) r.steps += p.relax_steps + o.ramp_steps;
     r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -47,6 +47,15 @@ struct TangentStiffness {
     double secant_C22_tension = NAN, secant_C22_compression = NAN;             // at +e and -e
     double secant_C66_positive = NAN, secant_C66_negative = NAN;
     std::vector<StrainProbe> probes;  // exx+, exx-, eyy+, eyy-, gamma+, gamma-
+    // E and nu of the 2D isotropic part: C = (C11 + C22)/2, E = (C^2 - C12^2)/C, nu = C12/C (the
+    // calibration's elastic measure and the RVE's E2, nu23 before the plane-strain conversion).
+    struct Isotropic {
+        double E = NAN, nu = NAN;
+    };
+    Isotropic isotropic_part() const {
+        const double c = 0.5 * (C11 + C22);
+        return {(c * c - C12 * C12) / c, C12 / c};
+    }
     // The 2D isotropic relation G = (C11 - C12)/2, with C11 the mean of C11 and C22.
     double isotropic_shear() const { return 0.25 * (C11 + C22) - 0.5 * C12; }
     double isotropy_error() const { return C66 / isotropic_shear() - 1.0; }
