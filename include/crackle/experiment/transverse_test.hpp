@@ -239,7 +239,8 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
         else edges->drive_shear(v);
     };
     set_speed(r.boundary_velocity);
-    // Its speed cap: twice the fastest drive, as biaxial's servo_speed_factor default.
+    // Shear: the sigma22 and tau23 columns, and the normal servo, capped at twice the fastest
+    // drive (biaxial's servo_speed_factor default).
     std::unique_ptr<NormalServo<M>> servo;
     std::unique_ptr<StressColumns<M>> stress_columns;
     if (!comp) {
