@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     std::string kind = "compression";
     std::vector<std::string> runs{"2e-5:1"};
     std::string csv;
-    double porosity = 0.17;
+    double porosity = 0.16;  // the examples' (0.17 reproduces the session-3 tables)
     experiment::DamageHoldOptions hold;
     examples::MaterialsOptions materials;
     examples::add_materials_options(app, materials);

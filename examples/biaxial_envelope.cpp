@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
     bool quick = false, paper = false, tiny = false;
     unsigned workers = 0;
     app.add_flag("--quick", quick, "30 um RVE, 7 points, rate 2e-4 per transit (the default)");
-    app.add_flag("--paper", paper, "63 um RVE, 13 points as Fig 18, rate 5e-5 per transit");
+    app.add_flag("--paper", paper, "63 um RVE, 13 points as Fig 18, rate 3.33e-5 per transit, dt factor 1");
     app.add_flag("--tiny", tiny)->group("");  // the ctest's: 15 um, 5 points
     add_settings(app, s);
     app.add_option("--seeds", s.seeds, "RVEs #seed .. #seed+N-1, each its own envelope")->check(CLI::Range(1, 100));
@@ -95,7 +95,9 @@ int main(int argc, char** argv) {
         if (quick + paper + tiny > 1) throw InvalidArgument("--quick, --paper and --tiny: give one of them");
         auto plan = paper ? EnvelopePlan::paper() : tiny ? EnvelopePlan{{0.3}, {0.3}} : EnvelopePlan::quick();
         if (app.count("--size-um") == 0) s.size_um = paper ? 63.0 : tiny ? 15.0 : 30.0;
-        if (app.count("--rate") == 0 && paper) s.rate = 5e-5;  // slower: docs/rve_experiments.md, 12 % per 3x in rate
+        // --paper at the transverse tests' converged settings (docs/rve_experiments.md); --quick stays fast.
+        if (app.count("--rate") == 0 && paper) s.rate = 3.33e-5;
+        if (app.count("--dt-factor") == 0 && paper) s.dt_factor = 1.0;
         s.seed = c.seed;
         // Resolved once here (a bad folder is refused before any case runs); the cases get it absolute.
         s.materials.parameters = std::filesystem::absolute(s.materials.dir()).lexically_normal().string();

@@ -58,7 +58,12 @@ inline std::string materials_text(const crackle::specimen::RveSpec& spec) {
 // What the RVE was built from and what the installation did, for a run's summary.json.
 // The materials' files and sigma0 (a driver's summary); with the RVE, what bonding did too.
 inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::specimen::RveSpec& spec) {
-    js.set("matrix_file", spec.materials.matrix_file).set("fibre_file", spec.materials.fibre_file);
+    const auto& m = spec.materials;
+    js.set("matrix_file", m.matrix_file).set("fibre_file", m.fibre_file);
+    // The values the run used: a file at the same path may have been recalibrated since.
+    js.set("matrix_bond_modulus_Pa", m.matrix.bond_modulus).set("matrix_stiffness_ratio", m.matrix.bond_stiffness_ratio);
+    js.set("matrix_bond_strength_Pa", m.matrix.tensile_strength).set("fibre_bond_modulus_Pa", m.fibre.bond_modulus);
+    js.set("fibre_stiffness_ratio", m.fibre.bond_stiffness_ratio);
     js.set("sigma0_Pa", spec.bonding.installed.target);
 }
 // The options that give a case process the same materials.

@@ -51,6 +51,10 @@ inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
         ->check(number_in(0.0, 1e-2))->capture_default_str();
     app.add_option("--dt-factor", t.dt_factor, "time step / critical (density scaling above 0.8)")
         ->check(number_in(1e-3, 10.0))->capture_default_str();
+    app.add_option("--damping", t.damping, "local damping alpha")->check(number_in(0.0, 1.0))->capture_default_str();
+    app.add_flag("--hold", t.hold.enabled, "stop the boundary at each broken pair until the RVE is calm (experiment/damage_hold.hpp)");
+    app.add_option("--calm-transits", t.hold.calm_transits, "with --hold: wave transits without a break before moving on")
+        ->check(number_in(1e-3, 100.0))->capture_default_str();
     app.add_option("--maps-at", t.maps_at, "strains of the damage maps")->check(number_in(0.0, 0.5, true))
         ->capture_default_str();
     app.add_option("--frame-strain", o.frame_strain, "strain between VTK frames")->check(number_in(1e-5, 0.1))
@@ -158,6 +162,8 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     js.set("particles", r.particles).set("fibres", rve.counts.fibres).set("steps", r.steps).set("dt_s", r.dt);
     js.set("dt_factor", t.dt_factor).set("strain_per_transit", t.strain_per_transit);
     js.set("fast_per_transit", t.adaptive.fast_per_transit).set("rate_switch_strain", r.rate_switch.strain);
+    js.set("hold", t.hold.enabled).set("calm_transits", t.hold.calm_transits).set("holds", r.hold.holds);
+    js.set("held_steps", r.hold.held_steps).set("forced_resumes", r.hold.forced_resumes);
     js.set("damping", t.damping).set("max_mass_factor", r.max_mass_factor).set("quasi_static", r.quasi_static);
     js.set("release_events", r.release_events).set("size_um", o.size_um).set("vf", o.vf).set("seed", o.common.seed);
     js.set("porosity", o.porosity).set("threads", o.common.threads).set("wall_s", r.wall_seconds);

@@ -61,10 +61,10 @@ template <class M>
 struct TransverseTest {
     using Callback = typename StrainTriggers<M>::Callback;
     TransverseKind kind = TransverseKind::compression;
-    double strain_per_transit = 1e-5;  // quasi-static default: see docs/rve_experiments.md
+    double strain_per_transit = 3.33e-5;  // with dt_factor 1: within 1.2 % of 3x slower at half the step (30 um; docs/rve_experiments.md)
     AdaptiveRate adaptive{};           // fast while elastic (experiment/rate_control.hpp); off by default
     DamageHoldOptions hold{};          // stop the boundary while pairs break (experiment/damage_hold.hpp)
-    double dt_factor = 2.0;            // dt = dt_factor x critical (density scaling above 0.8)
+    double dt_factor = 1.0;            // dt = dt_factor x critical (density scaling above 0.8; at 2 the masses x6.25 load it faster)
     double damping = 0.7;              // local damping alpha
     double wave_modulus = 16e9;        // Pa, E_ref of the wave speed (about the lamina's E2)
     double final_drop = 0.2;           // final failure: this far below the peak
@@ -298,7 +298,13 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     lo.records_per_stage = opt.records;
     lo.step_limit = opt.step_limit;
     lo.csv = opt.csv;
-    lo.on_progress = opt.on_progress;
+    // Progress shows the boundary's stress, not the stop rule's (zero before arm_strain).
+    if (opt.on_progress)
+        lo.on_progress = [&monitor, cb = opt.on_progress](const protocol::LoadProgress& p) {
+            auto shown = p;
+            shown.stress = monitor.stress();
+            cb(shown);
+        };
     // The stop rule sees no stress before arm_strain: the reaction spike of the boundary's
     // sudden start would otherwise pass for a peak that the curve then "drops" from.
     auto stop_monitor = monitor;
