@@ -85,9 +85,7 @@ int main(int argc, char** argv) {
         fmt::print("packed {} discs in {:.0f} um x {:.0f} um (seed {})\n", packing.size(), size_um, size_um, c.seed);
         if (!check_file.empty()) {
             const auto m = specimen::read_parameters_json(check_file, matrix ? specimen::BondedMaterial{} : specimen::fibre_material());
-            auto bonding = protocol::calibration_bonding(o.threads, o.damping);
-            bonding.installed.target = o.installed_stress;
-            const auto sample = protocol::make_calibration_sample(packing, bonding, m);
+            const auto sample = protocol::calibration_sample(packing, density, o);  // the calibration's own sample
             const auto p = protocol::elastic_probe(sample, m, o.probe, o.probe_dt_factor);
             fmt::print("{} on seed {}: E {:.5g} GPa ({:+.2f} %), nu {:.5f} ({:+.2f} %), C11 {:.4g} C22 {:.4g} C12 {:.4g} C66 {:.4g} "
                        "GPa; {:.1f} s\n", check_file, c.seed, p.E * 1e-9, 100 * (p.E / o.targets.youngs_modulus - 1), p.nu,

@@ -161,6 +161,22 @@ inline void check(const CalibrationOptions& o) {
                                           "{} {} {} {}", o.alpha_min, o.alpha_lo, o.alpha_hi, o.alpha_max));
 }
 
+// The calibration's first material (E_c, alpha 5), the one sigma_0 is installed in: the sample
+// belongs to the packing, not to the material later probed on it, so probing the calibrated
+// parameters on the calibration's own seed reproduces its E and nu (a check on other seeds
+// then measures the spread over realisations, not the install material's 3 % on nu).
+inline specimen::BondedMaterial first_material(const CalibrationOptions& o, double density) {
+    return specimen::BondedMaterial::tied(o.initial_modulus > 0.0 ? o.initial_modulus : o.targets.youngs_modulus, 5.0,
+                                          INFINITY, o.friction, density);
+}
+inline CalibrationSample calibration_sample(const specimen::Packing& packed, double density, const CalibrationOptions& o) {
+    auto bonding = calibration_bonding(o.threads, o.damping);
+    bonding.installed.target = o.installed_stress;
+    auto s = make_calibration_sample(packed, bonding, first_material(o, density));
+    s.run_dir = o.run_dir;
+    return s;
+}
+
 namespace detail {
 inline void log(const CalibrationOptions& o, std::string_view line) {
     if (o.log) o.log(line);
@@ -173,8 +189,7 @@ inline bool within(double v, double target, double tol) { return std::abs(v / ta
 inline void calibrate_elastic(const CalibrationSample& pk, double density, const CalibrationOptions& o,
                               CalibrationResult& res) {
     const auto& t = o.targets;
-    auto m = specimen::BondedMaterial::tied(o.initial_modulus > 0.0 ? o.initial_modulus : t.youngs_modulus, 5.0,
-                                            INFINITY, o.friction, density);
+    auto m = first_material(o, density);
     auto run = [&](const specimen::BondedMaterial& mp, CalibrationStage stage) -> const CompressionResult& {
         const auto label = fmt::format("{}_{:02d}", to_string(stage), res.evaluations.size());
         const auto p = elastic_probe(pk, mp, o.probe, o.probe_dt_factor);
@@ -296,12 +311,7 @@ inline CalibrationResult calibrate(const specimen::Packing& packed, double densi
     check(o);
     require_positive("calibration density", density);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto first = specimen::BondedMaterial::tied(o.initial_modulus > 0.0 ? o.initial_modulus : o.targets.youngs_modulus,
-                                                      5.0, INFINITY, o.friction, density);
-    auto bonding = calibration_bonding(o.threads, o.damping);
-    bonding.installed.target = o.installed_stress;
-    auto pk = make_calibration_sample(packed, bonding, first);
-    pk.run_dir = o.run_dir;
+    const auto pk = calibration_sample(packed, density, o);
     if (!o.run_dir.empty()) std::filesystem::create_directories(o.run_dir);
     CalibrationResult res;
     res.targets = o.targets;
