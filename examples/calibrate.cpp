@@ -27,8 +27,10 @@ int main(int argc, char** argv) {
     examples::CommonOptions c{.out = "out/calibrate"};
     std::string material = "matrix";
     double size_um = 63.0, target_E = NAN, target_nu = NAN, target_strength = NAN, tolerance = 0.005;
+    int samples = 1;
+    std::vector<double> bracket{2.0, 4.0};
     double elastic_rate = 0.0, strength_rate = 0.0, dt_factor = 2.0, sigma0 = 1e6, probe_strain = 1e-5;
-    bool consistent = false, no_strength = false;
+    bool consistent = false, no_strength = false, no_comparison = false;
     std::string check_file;
     app.add_option("--material", material, "matrix or fibre")->check(CLI::IsMember({"matrix", "fibre"}))->capture_default_str();
     app.add_option("--size-um", size_um, "side of the square sample (um); the paper's is 63")->check(number_in(4.0, 500.0))->capture_default_str();
@@ -37,6 +39,13 @@ int main(int argc, char** argv) {
     app.add_option("--target-strength", target_strength, "target compressive strength (Pa), matrix; default 120e6")->check(positive());
     app.add_flag("--consistent-targets", consistent, "use E' = E/(1-nu^2), nu' = nu/(1-nu) of Table 1 instead (README 2)");
     app.add_flag("--no-strength", no_strength, "skip the strength calibration");
+    app.add_flag("--no-comparison", no_comparison, "skip the direct shear and platen tests of the calibrated parameters "
+                                                   "(compared only; most of a large sample's time): G is the probe's C66");
+    auto* samples_opt = app.add_option("--samples", samples, "calibrate E and nu on the mean over this many seeds "
+                                                            "(--seed, --seed + 1, ...) of the sample size")
+                            ->check(CLI::Range(1, 16))->capture_default_str();
+    app.add_option("--alpha-bracket", bracket, "first bracket of alpha = kn/ks (lo hi); widened outward until nu "
+                                               "changes sign")->expected(2)->capture_default_str();
     app.add_option("--tolerance", tolerance, "relative tolerance on E and nu")->check(number_in(1e-5, 0.2))->capture_default_str();
     app.add_option("--elastic-rate", elastic_rate, "strain rate of the elastic tests (1/s); 0: 3e-5 strain per wave transit")->check(number_in(0.0))->capture_default_str();
     app.add_option("--strength-rate", strength_rate, "strain rate of the strength tests (1/s); 0: 3e-4 strain per wave transit")->check(number_in(0.0))->capture_default_str();
@@ -45,7 +54,8 @@ int main(int argc, char** argv) {
     app.add_option("--probe-strain", probe_strain, "amplitude of the homogeneous strain probes that measure E and nu")->check(number_in(1e-7, 1e-2))->capture_default_str();
     app.add_option("--check-parameters", check_file, "calibrate nothing: probe E and nu of these parameters.json on the "
                                                      "sample of --size-um and --seed (convergence over seeds)")
-        ->check(CLI::ExistingFile);
+        ->check(CLI::ExistingFile)
+        ->excludes(samples_opt);
     examples::add_common_options(app, c);
     return examples::run_main(argc, argv, app, [&] {
         const auto t0 = std::chrono::steady_clock::now();
@@ -63,6 +73,8 @@ int main(int argc, char** argv) {
         if (!std::isnan(target_strength)) o.targets.strength = target_strength;
         if (!matrix || no_strength) o.targets.strength = NAN;  // fibre strength is not calibrated (paper 3.3)
         o.tolerance = tolerance;
+        o.alpha_lo = bracket[0], o.alpha_hi = bracket[1];
+        o.comparison_tests = !no_comparison;
         o.elastic.strain_rate = o.shear.strain_rate = elastic_rate;
         o.strength.strain_rate = strength_rate;
         o.elastic.dt_factor = o.shear.dt_factor = o.strength.dt_factor = dt_factor;
@@ -81,8 +93,14 @@ int main(int argc, char** argv) {
         spec.contact_modulus = o.targets.youngs_modulus;
         spec.density = density;
         spec.threads = c.threads;
-        const auto packing = specimen::pack_radius_expansion(spec);
-        fmt::print("packed {} discs in {:.0f} um x {:.0f} um (seed {})\n", packing.size(), size_um, size_um, c.seed);
+        std::vector<specimen::Packing> packings;
+        for (int k = 0; k < samples; ++k) {
+            spec.seed = c.seed + static_cast<std::uint64_t>(k);
+            packings.push_back(specimen::pack_radius_expansion(spec));
+            fmt::print("packed {} discs in {:.0f} um x {:.0f} um (seed {})\n", packings.back().size(), size_um, size_um,
+                       spec.seed);
+        }
+        const auto& packing = packings.front();
         if (!check_file.empty()) {
             const auto m = specimen::read_parameters_json(check_file, matrix ? specimen::BondedMaterial{} : specimen::fibre_material());
             const auto sample = protocol::calibration_sample(packing, density, o);  // the calibration's own sample
@@ -93,13 +111,14 @@ int main(int argc, char** argv) {
                        p.tangent.C12 * 1e-9, p.tangent.C66 * 1e-9, p.wall_seconds);
             auto js = protocol::probe_summary(p, sample);
             js.set("parameters", check_file).set("seed", c.seed).set("size_um", size_um);
+            js.set("alpha", m.contact_stiffness_ratio).set("kn", m.contact_modulus);  // which parameters, as numbers
             run.finish(std::move(js));
             return;
         }
 
         protocol::CalibrationResult r;
         try {
-            r = protocol::calibrate(packing, density, o);
+            r = protocol::calibrate(packings, density, o);
         } catch (const protocol::CalibrationError& e) {  // a target missed: keep the evidence, exit 2
             protocol::write_evaluations(e.result(), run.file("evaluations.csv"));
             run.fail(e.what(), io::JsonSummary{});
@@ -112,11 +131,14 @@ int main(int argc, char** argv) {
         protocol::write_calibration_plots(r, run.dir());
         fmt::print("{}", io::read_text_file(run.file("table3.md")));
         if (!matrix) fmt::print("fibre: strength is not calibrated (the paper calibrates the matrix strength only)\n");
+        for (std::size_t k = 0; k < r.per_sample.size() && samples > 1; ++k)
+            fmt::print("seed {}: E {:.5g} GPa, nu {:.5f}\n", c.seed + k, r.per_sample[k].E * 1e-9, r.per_sample[k].nu);
         fmt::print("{} tests, all quasi-static: {}; wall time {:.1f} s\n", r.evaluations.size() + 1,
                    r.all_quasi_static ? "yes" : "NO", r.wall_seconds);
 
         // The protocol's summary, with the verdict: a calibration that missed a target fails.
-        examples::conclude(run, protocol::summary_json(r), protocol::calibration_problems(r, o));
+        examples::conclude(run, protocol::summary_json(r).set("seed", c.seed).set("size_um", size_um),
+                           protocol::calibration_problems(r, o));
         fmt::print("G: direct shear {:.4g} GPa, probe C66 {:.4g} GPa, E/(2(1+nu)) {:.4g} GPa; platen E {:.4g} GPa, nu {:.4f}; "
                    "wall stress {:.3g} -> {:.3g} MPa before bonding\n", r.G * 1e-9, r.G_probe * 1e-9, r.G_isotropic * 1e-9,
                    r.platen.youngs_modulus * 1e-9, r.platen.poisson_ratio, r.installed.before * 1e-6, r.installed.after * 1e-6);

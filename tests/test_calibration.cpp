@@ -182,3 +182,32 @@ TEST_CASE("calibration: a stage that misses its tolerance fails with its evaluat
         }
     }
 }
+
+TEST_CASE("calibration: its parameters probed on a fresh sample of the packing give its E and nu (the seed check)") {
+    specimen::PackingSpec spec;
+    spec.width = 10e-6;
+    spec.seed = 3;
+    spec.contact_modulus = 3e9;
+    spec.density = 1200.0;
+    const auto packed = specimen::pack_radius_expansion(spec);
+    auto o = quiet();
+    o.comparison_tests = false;
+    const auto r = protocol::calibrate(packed, 1200.0, o);
+    CHECK(r.elastic_converged);
+    CHECK(std::isnan(r.G));  // no direct shear, no platen test
+    CHECK(std::isnan(r.platen.youngs_modulus));
+    CHECK(r.bonds > r.particles);
+    // calibrate --check-parameters: the same sample (sigma_0 installed in the first material),
+    // so the calibrated seed reproduces the calibration to the last digit.
+    const auto again = protocol::elastic_probe(protocol::calibration_sample(packed, 1200.0, o), r.material, o.probe,
+                                               o.probe_dt_factor);
+    CHECK(again.E == r.E);
+    CHECK(again.nu == r.nu);
+    // Installed in the calibrated material instead (the seed check before): another sample.
+    auto bonding = protocol::calibration_bonding(o.threads, o.damping);
+    bonding.installed.target = o.installed_stress;
+    const auto other = protocol::elastic_probe(protocol::make_calibration_sample(packed, bonding, r.material), r.material,
+                                               o.probe, o.probe_dt_factor);
+    MESSAGE("nu " << r.nu << " on the calibration's sample, " << other.nu << " installed in the calibrated material");
+    CHECK(other.nu != r.nu);
+}

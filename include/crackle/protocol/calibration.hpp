@@ -36,6 +36,7 @@
 #include "crackle/materials/paper.hpp"
 #include "crackle/numeric/root_finding.hpp"
 #include "crackle/protocol/calibration_sample.hpp"
+#include "crackle/protocol/calibration_targets.hpp"
 
 #include <fmt/format.h>
 
@@ -44,6 +45,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -61,29 +63,6 @@ inline const char* to_string(CalibrationStage s) {
     return "?";
 }
 
-// Macro targets. Eqs 22-23 as the paper applies them to Table 1 (see reference README §2:
-// they are the inverse of the plane-strain map; consistent 2D constants would be
-// E' = E/(1-ν²), ν' = ν/(1-ν), i.e. 3.82 GPa and 0.54 for the epoxy, beyond any disc packing).
-struct Targets {
-    double youngs_modulus = NAN;  // Pa
-    double poisson_ratio = NAN;
-    double shear_modulus = NAN;   // Pa, compared only
-    double strength = NAN;        // Pa, uniaxial compressive strength; NaN: not calibrated
-    double paper_E = NAN, paper_nu = NAN, paper_G = NAN;  // the paper's DEM values (Table 3)
-    bool paper_targets = true;  // false once E or nu is overridden: the paper's errors then do not apply
-};
-inline Targets matrix_targets() {
-    namespace m = materials;
-    return {m::matrix_targets.youngs_modulus, m::matrix_targets.poisson_ratio, m::matrix_table1.shear_modulus,
-            m::matrix_table1.compressive_strength, m::matrix_table3.youngs_modulus, m::matrix_table3.poisson_ratio,
-            m::matrix_table3.shear_modulus};
-}
-inline Targets fibre_targets() {
-    namespace m = materials;
-    return {m::fibre_targets.youngs_modulus, m::fibre_targets.poisson_ratio, NAN, NAN, m::fibre_table3.youngs_modulus,
-            m::fibre_table3.poisson_ratio, NAN};
-}
-
 struct CalibrationOptions {
     Targets targets = matrix_targets();
     double tolerance = 0.005;     // relative, on ν and on E (the aim is 1 %)
@@ -96,6 +75,8 @@ struct CalibrationOptions {
     HomogeneousStrainOptions probe{.strain = 1e-5, .relax_ratio = 1e-6};
     double probe_dt_factor = 2.0;
     double installed_stress = 1e6;  // Pa, sigma_0 on the packing's walls before bonding; 0: as packed  // dt / critical step of the probes (density scaling above 1)
+    bool comparison_tests = true;  // direct shear and the platen test below (compared only: off, G is
+                                   // the probe's C66 alone; they cost most of a large sample's calibration)
     LoadSettings elastic{};        // the platen test of the calibrated parameters (compared only)
     LoadSettings shear{};
     LoadSettings strength{0.0, 3e-4, 0.15, 2.0, 0.8, 0.1, 0.5};
@@ -124,7 +105,8 @@ struct CalibrationResult {
     double G_probe = NAN;        // C66 of the probe at the calibrated parameters
     double G_isotropic = NAN;    // E / (2 (1 + nu)) of the probe's E and nu
     CompressionResult platen;    // platen test at o.elastic, calibrated parameters (records dropped)
-    TangentStiffness tangent;    // of the calibrated parameters
+    TangentStiffness tangent;    // of the calibrated parameters (the mean over the samples)
+    std::vector<ElasticProbe> per_sample;  // the calibrated parameters on each sample (realisation)
     bool elastic_converged = false;  // E and nu both within the tolerance
     bool strength_calibrated = false;  // the verified strength within strength_tolerance
     LinearFit strength_line;  // peak stress against bond strength
@@ -184,15 +166,16 @@ inline void log(const CalibrationOptions& o, std::string_view line) {
 inline bool within(double v, double target, double tol) { return std::abs(v / target - 1.0) <= tol; }
 }  // namespace detail
 
-// Steps 1-2: α for ν, then E_c for E. Evaluations are appended to `res`; throws
-// CalibrationError when E or ν ends outside the tolerance.
-inline void calibrate_elastic(const CalibrationSample& pk, double density, const CalibrationOptions& o,
+// Steps 1-2: α for ν, then E_c for E, on the mean over the samples (one, or several seeds of
+// one size). Evaluations are appended to `res`; throws CalibrationError when E or ν ends
+// outside the tolerance.
+inline void calibrate_elastic(std::span<const CalibrationSample> pk, double density, const CalibrationOptions& o,
                               CalibrationResult& res) {
     const auto& t = o.targets;
     auto m = first_material(o, density);
     auto run = [&](const specimen::BondedMaterial& mp, CalibrationStage stage) -> const CompressionResult& {
         const auto label = fmt::format("{}_{:02d}", to_string(stage), res.evaluations.size());
-        const auto p = elastic_probe(pk, mp, o.probe, o.probe_dt_factor);
+        const auto p = elastic_probe(pk, mp, o.probe, o.probe_dt_factor, &res.per_sample);
         CompressionResult r;
         r.youngs_modulus = p.E, r.poisson_ratio = p.nu, r.steps = p.steps, r.wall_seconds = p.wall_seconds;
         r.quasi_static = true;  // static: each probe is relaxed to o.probe.relax_ratio
@@ -256,6 +239,11 @@ inline void calibrate_elastic(const CalibrationSample& pk, double density, const
                         o.max_rescales, 100 * o.tolerance), res);
 }
 
+inline void calibrate_elastic(const CalibrationSample& pk, double density, const CalibrationOptions& o,
+                              CalibrationResult& res) {
+    calibrate_elastic(std::span<const CalibrationSample>(&pk, 1), density, o, res);
+}
+
 // Step 4: strength against bond strength, a line, its root, verification runs; throws
 // CalibrationError when the verified strength misses the target by more than the tolerance.
 inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOptions& o, CalibrationResult& res) {
@@ -306,12 +294,18 @@ inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOpt
                         res.strength_line.intercept * 1e-6), res);
 }
 
-// The whole calibration on a packing straight from pack_radius_expansion.
-inline CalibrationResult calibrate(const specimen::Packing& packed, double density, const CalibrationOptions& o) {
+// The whole calibration on packings straight from pack_radius_expansion: E and ν on their mean
+// (several seeds of one size: the targets met on average over realisations), the comparison
+// and strength tests on the first.
+inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, double density,
+                                   const CalibrationOptions& o) {
     check(o);
     require_positive("calibration density", density);
+    if (packings.empty()) throw InvalidArgument("calibrate: no packings");
     const auto t0 = std::chrono::steady_clock::now();
-    const auto pk = calibration_sample(packed, density, o);
+    std::vector<CalibrationSample> samples;
+    for (const auto& p : packings) samples.push_back(calibration_sample(p, density, o));
+    const auto& pk = samples.front();
     if (!o.run_dir.empty()) std::filesystem::create_directories(o.run_dir);
     CalibrationResult res;
     res.targets = o.targets;
@@ -322,17 +316,21 @@ inline CalibrationResult calibrate(const specimen::Packing& packed, double densi
         res.warnings.push_back(fmt::format("target nu = {} is at or above 1/3, the hexagonal-lattice limit (ks -> 0); "
                                            "a random disc packing may exceed it a little but the search may fail",
                                            o.targets.poisson_ratio));
-    calibrate_elastic(pk, density, o, res);
+    calibrate_elastic(samples, density, o, res);
     res.G_probe = res.tangent.C66;  // the last probe is the calibrated parameters'
     res.G_isotropic = res.E / (2.0 * (1.0 + res.nu));
-    res.shear = shear_test(pk, res.material, o.shear, "shear");
-    res.G = res.shear.shear_modulus;
-    res.platen = compression_test(pk, res.material, o.elastic, "platen");
-    res.bonds = res.platen.bonds;
-    res.all_quasi_static = res.all_quasi_static && res.shear.quasi_static && res.platen.quasi_static;
-    detail::log(o, fmt::format("G: direct shear {:.4g} GPa, probe C66 {:.4g} GPa, E/(2(1+nu)) {:.4g} GPa; platen test "
-                               "E {:.4g} GPa, nu {:.4f}", res.G * 1e-9, res.G_probe * 1e-9, res.G_isotropic * 1e-9,
-                               res.platen.youngs_modulus * 1e-9, res.platen.poisson_ratio));
+    if (o.comparison_tests) {
+        res.shear = shear_test(pk, res.material, o.shear, "shear");
+        res.G = res.shear.shear_modulus;
+        res.platen = compression_test(pk, res.material, o.elastic, "platen");
+        res.bonds = res.platen.bonds;
+        res.all_quasi_static = res.all_quasi_static && res.shear.quasi_static && res.platen.quasi_static;
+        detail::log(o, fmt::format("G: direct shear {:.4g} GPa, probe C66 {:.4g} GPa, E/(2(1+nu)) {:.4g} GPa; platen "
+                                   "test E {:.4g} GPa, nu {:.4f}", res.G * 1e-9, res.G_probe * 1e-9,
+                                   res.G_isotropic * 1e-9, res.platen.youngs_modulus * 1e-9, res.platen.poisson_ratio));
+    } else {
+        res.bonds = make_calibration_specimen(pk, res.material).pair_set<law::ParallelBond>().active_count();
+    }
     if (std::isfinite(o.targets.strength)) {
         calibrate_strength(pk, o, res);
         res.cohesion = law::mohr_coulomb_cohesion(o.targets.strength, materials::interface_friction_angle);
@@ -341,6 +339,9 @@ inline CalibrationResult calibrate(const specimen::Packing& packed, double densi
         res.warnings.push_back("some tests were loaded too fast to be quasi-static (see evaluations.csv)");
     res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
+}
+inline CalibrationResult calibrate(const specimen::Packing& packed, double density, const CalibrationOptions& o) {
+    return calibrate(std::span<const specimen::Packing>(&packed, 1), density, o);
 }
 
 }  // namespace crackle::protocol

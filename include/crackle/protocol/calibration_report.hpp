@@ -96,6 +96,29 @@ inline void write_parameters(const CalibrationResult& r, const std::filesystem::
     j.write(path);
 }
 
+// E and nu of each sample (E_Pa_sample1, nu_sample1, ...) and, over two or more, their relative
+// spread (max - min)/mean, standard deviation and standard error of the mean (std/sqrt(n)).
+inline void add_sample_spread(io::JsonSummary& j, const std::vector<ElasticProbe>& each) {
+    j.set("samples", each.size());
+    std::vector<double> E, nu;
+    for (std::size_t k = 0; k < each.size(); ++k) {
+        j.set(fmt::format("E_Pa_sample{}", k + 1), each[k].E).set(fmt::format("nu_sample{}", k + 1), each[k].nu);
+        E.push_back(each[k].E), nu.push_back(each[k].nu);
+    }
+    if (each.size() < 2) return;
+    const auto put = [&](const std::string& name, const std::vector<double>& v) {
+        const double n = static_cast<double>(v.size());
+        double mean = 0.0, ss = 0.0;
+        for (const double x : v) mean += x / n;
+        for (const double x : v) ss += (x - mean) * (x - mean);
+        const double sd = std::sqrt(ss / (n - 1.0)) / mean;
+        const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+        j.set(name + "_spread", (*hi - *lo) / mean).set(name + "_relative_std", sd).set(name + "_standard_error", sd / std::sqrt(n));
+    };
+    put("E", E);
+    put("nu", nu);
+}
+
 inline io::JsonSummary summary_json(const CalibrationResult& r) {
     const auto& t = r.targets;
     io::JsonSummary j;
@@ -133,6 +156,7 @@ inline io::JsonSummary summary_json(const CalibrationResult& r) {
         .set("rattlers", r.rattlers)
         .set("warnings", r.warnings.size())
         .set("wall_s", r.wall_seconds);
+    add_sample_spread(j, r.per_sample);
     return j;
 }
 inline void write_summary(const CalibrationResult& r, const std::filesystem::path& path) { summary_json(r).write(path); }

@@ -13,7 +13,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <span>
 #include <string>
+#include <vector>
 
 namespace crackle::protocol {
 
@@ -160,6 +162,27 @@ inline ElasticProbe elastic_probe(const CalibrationSample& s, const specimen::Bo
     for (const auto& p : t.probes) r.steps += p.relax_steps + o.ramp_steps;
     r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
+}
+
+// The same over several samples (realisations of one size): the mean of each constant, so a
+// calibration on it meets the targets on average, not on one seed; `each` gets every sample's.
+inline ElasticProbe elastic_probe(std::span<const CalibrationSample> samples, const specimen::BondedMaterial& m,
+                                  const HomogeneousStrainOptions& o, double dt_factor,
+                                  std::vector<ElasticProbe>* each = nullptr) {
+    if (samples.empty()) throw InvalidArgument("elastic_probe: no samples");
+    ElasticProbe mean{0.0, 0.0, 0.0, {}, 0, 0.0};
+    mean.tangent.C11 = mean.tangent.C22 = mean.tangent.C12 = mean.tangent.C66 = 0.0;
+    if (each) each->clear();
+    const double w = 1.0 / static_cast<double>(samples.size());
+    for (const auto& s : samples) {
+        const auto p = elastic_probe(s, m, o, dt_factor);
+        mean.E += w * p.E, mean.nu += w * p.nu, mean.G += w * p.G;
+        mean.tangent.C11 += w * p.tangent.C11, mean.tangent.C22 += w * p.tangent.C22;
+        mean.tangent.C12 += w * p.tangent.C12, mean.tangent.C66 += w * p.tangent.C66;
+        mean.steps += p.steps, mean.wall_seconds += p.wall_seconds;
+        if (each) each->push_back(p);
+    }
+    return mean;
 }
 
 }  // namespace crackle::protocol
