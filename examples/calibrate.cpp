@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     double size_um = 63.0, target_E = NAN, target_nu = NAN, target_strength = NAN, tolerance = 0.005;
     int samples = 1;
     std::vector<double> bracket{2.0, 4.0};
-    double elastic_rate = 0.0, strength_rate = 0.0, dt_factor = 2.0, sigma0 = 1e6, probe_strain = 1e-5;
+    double elastic_rate = 0.0, strength_rate = 0.0, dt_factor = 2.0, sigma0 = 1e6, probe_strain = 1e-5, probe_relax = 1e-6;
     bool consistent = false, no_strength = false, no_comparison = false;
     std::string check_file;
     app.add_option("--material", material, "matrix or fibre")->check(CLI::IsMember({"matrix", "fibre"}))->capture_default_str();
@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
     app.add_option("--dt-factor", dt_factor, "dt / critical step; > 1 uses density scaling (default 2: bench/time_step_error)")->check(number_in(0.01, 100.0))->capture_default_str();
     app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing's walls before bonding; 0: as packed")->check(number_in(0.0))->capture_default_str();
     app.add_option("--probe-strain", probe_strain, "amplitude of the homogeneous strain probes that measure E and nu")->check(number_in(1e-7, 1e-2))->capture_default_str();
+    app.add_option("--probe-relax", probe_relax, "unbalanced-force ratio each probe's interior is relaxed to")
+        ->check(number_in(1e-12, 1e-3))->capture_default_str();
     app.add_option("--check-parameters", check_file, "calibrate nothing: probe E and nu of these parameters.json on the "
                                                      "sample of --size-um and --seed (convergence over seeds)")
         ->check(CLI::ExistingFile)
@@ -81,6 +83,7 @@ int main(int argc, char** argv) {
         o.threads = c.threads;
         o.installed_stress = sigma0;
         o.probe.strain = probe_strain;
+        o.probe.relax_ratio = probe_relax;
         o.probe_dt_factor = dt_factor;
         if (!c.quiet) o.log = [](std::string_view line) { fmt::print(stderr, "[calibrate] {}\n", line); };
         io::RunFolder run(c.out, app.get_name());  // stale runs/*.csv and parameters.json move aside with it

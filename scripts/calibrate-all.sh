@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates the shipped calibration, data/parameters/ (read by specimen::rve_materials_from):
 #   matrix: 63 um sample (the paper's), seed 1: E, nu on the small-strain tangent, Y_mc 120 MPa;
-#   fibre:  40 um sample, seed 1 (20 um is anisotropic by ~12 % in C11/C22), E and nu; then the
-#           seed-1 parameters probed on seeds 2 and 3 (spread of nu over seeds).
+#   fibre:  40 um samples, E and nu on the mean of seeds 1-3 (nu spreads 2.5-3.7 % over seeds
+#           at 40-80 um, so no single seed converges it: data/parameters/README.md); then the
+#           parameters probed on seeds 2 and 3 (they reproduce the calibration's per-seed values).
 # Each calibrate run must end complete (targets met) or this script stops. The folder is then a
 # run folder of its own: summary.json says complete and names the runs it was assembled from.
 #   scripts/calibrate-all.sh                 (BUILD=build THREADS=2 OUT=out/calibrate-all)
@@ -18,7 +19,8 @@ cal=$build/examples/calibrate
 
 if [ "${ASSEMBLE_ONLY:-0}" != 1 ]; then
   "$cal" --material matrix --size-um 63 --seed 1 --threads "$threads" --out "$out/matrix"
-  "$cal" --material fibre --size-um 40 --seed 1 --threads "$threads" --out "$out/fibre"
+  "$cal" --material fibre --size-um 40 --seed 1 --samples 3 --alpha-bracket 1.15 1.3 --threads "$threads" \
+         --out "$out/fibre"
   for seed in 2 3; do
     "$cal" --material fibre --size-um 40 --seed "$seed" --threads "$threads" \
            --check-parameters "$out/fibre/parameters.json" --out "$out/fibre_check_seed$seed"
