@@ -55,10 +55,11 @@ TEST_CASE("rve compression: a seeded RVE fails with the strength and modulus it 
     REQUIRE(r.complete);
     CHECK(r.removed_walls == 4);
     // Pinned from this run (2e-4 per transit, dt 2 x critical) on the calibrated materials with
-    // sigma_0 1 MPa (Table 2 placeholders gave 94.05 MPa, 8.727 GPa). The tolerance is a regression
+    // sigma_0 1 MPa (Table 2 placeholders gave 94.05 MPa, 8.727 GPa; the fibre calibrated on seed 1
+    // alone 106.56 MPa, 6.913 GPa). The tolerance is a regression
     // band, not physics: 3 % admits a change of record spacing or summation order, not of a law.
-    CHECK(r.curve.strength == doctest::Approx(106.56e6).epsilon(0.03));
-    CHECK(r.curve.modulus == doctest::Approx(6.913e9).epsilon(0.03));
+    CHECK(r.curve.strength == doctest::Approx(104.05e6).epsilon(0.03));
+    CHECK(r.curve.modulus == doctest::Approx(6.757e9).epsilon(0.03));
     CHECK(r.curve.strain_at_peak > 0.0);
     CHECK(r.curve.failure_strain > r.curve.strain_at_peak);
     // The failure record really lies 20 % below the peak, and none before it after the peak.
