@@ -6,7 +6,8 @@
 // protocol/calibration.hpp; this program packs, calls it and writes the outputs.
 //
 //   calibrate --material matrix --out out/calibrate_matrix          (63 um sample)
-//   calibrate --material fibre --size-um 20 --out out/calibrate_fibre
+//   calibrate --material fibre --size-um 40 --samples 3 --out out/calibrate_fibre  (mean of seeds 1-3)
+//   calibrate --material fibre --size-um 40 --seed 2 --check-parameters P.json      (probe only)
 #include "crackle/materials/paper.hpp"
 #include "crackle/protocol/calibration.hpp"
 #include "crackle/protocol/calibration_report.hpp"
