@@ -199,7 +199,7 @@ TEST_CASE("edges: drive_shear leaves the normal direction as it was") {
 // Pure shear (the default): the edges' x servoed so that sigma22 stays at 0. With x fixed (the
 // paper's boundary) the shear band's dilatancy is confined: sigma22 builds up in compression and
 // the confinement raises tau. At this fast rate the servo (proportional) lags the dilatancy by a
-// steady error of about rate x 2 E_ref tau / s, -0.31 MPa here: 2.0 % of tau at the peak (fixed: -12.6 MPa, 70 %); it
+// steady error of about rate x 2 E_ref tau / s, -0.12 MPa here: 0.8 % of tau at the peak (fixed: -11.8 MPa, 60 %); it
 // shrinks with the rate (1e-5 per transit: 20x less).
 TEST_CASE("rve shear: the normal servo keeps sigma22 near 0 at the peak, a fixed normal does not") {
     auto run = [](bool pure) {
@@ -225,8 +225,10 @@ TEST_CASE("rve shear: the normal servo keeps sigma22 near 0 at the peak, a fixed
     CHECK(pure.records.at(pure.curve.peak_record, "edge_normal_strain") > 0.0);
     for (const double e : fixed.records.column("edge_normal_strain")) CHECK(e == 0.0);
     // Pinned from these runs (2e-4 per transit, dt 2): 3 % regression bands, as compression's.
-    CHECK(pure.curve.strength == doctest::Approx(15.14e6).epsilon(0.03));
-    CHECK(fixed.curve.strength == doctest::Approx(17.95e6).epsilon(0.03));
+    // The fibre's recalibration on three seeds (E_c 71.96 -> 72.38 GPa, alpha 1.2467 -> 1.2250)
+    // moved them from 15.14 / 17.95 MPa: a small RVE's peak turns on single cascades.
+    CHECK(pure.curve.strength == doctest::Approx(15.47e6).epsilon(0.03));
+    CHECK(fixed.curve.strength == doctest::Approx(19.68e6).epsilon(0.03));
 }
 
 // The adaptive rate (experiment/rate_control.hpp): fast until the first broken pair, then the
