@@ -9,6 +9,9 @@
 //   summary.json          flat: strength_Pa, strain_at_peak, failure_strain, E_Pa or G_Pa (shear:
 //                         sigma22_at_peak_Pa, pure_shear), ...,
 //                         matrix_file, fibre_file, sigma0_Pa (materials.hpp)
+//   checkpoint_start.bin, checkpoint.bin, arguments.txt   --checkpoint-every N / --resume DIR
+//                         (checkpoint.hpp): a resumed run writes the same curve.csv and numbers
+#include "checkpoint.hpp"
 #include "cli.hpp"
 #include "materials.hpp"
 #include "pictures.hpp"
@@ -34,6 +37,7 @@ struct TransverseCli {
     // see examples/biaxial_envelope.cpp's rve_spec for why not 0.17.
     double size_um = 63.0, vf = 0.6, porosity = crackle::specimen::PackingSpec{}.porosity, frame_strain = 1e-3, max_strain = 0.0;
     crackle::experiment::TransverseTest<crackle::specimen::RveModel> test{};
+    CheckpointCli checkpoint{};
 };
 
 inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
@@ -59,6 +63,7 @@ inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
         ->check(number_in(0.0, 0.5))->capture_default_str();
     add_materials_options(app, o.materials);
     add_common_options(app, o.common);
+    add_checkpoint_options(app, o.checkpoint);
     app.get_option("--seed")->description("RVE number k: fibre layout and packing from seed k");
 }
 
@@ -84,7 +89,12 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     spec.packing.porosity = o.porosity;
     spec.packing.threads = spec.bonding.threads = o.common.threads;
     apply_materials(o.materials, spec);  // before the run folder: a bad --parameters leaves no folder behind
-    io::RunFolder run(o.common.out, app.get_name());
+    auto run = open_run_folder(o.common.out, app.get_name(), o.checkpoint);
+    t.checkpoint = checkpoint_options(o.checkpoint, run);
+    if (!o.checkpoint.resume.empty() && !std::filesystem::exists(experiment::start_checkpoint(t.checkpoint.resume_from))) {
+        fmt::print("{}: no checkpoint there yet (killed while preparing the RVE): the run starts again\n", o.checkpoint.resume);
+        t.checkpoint.resume_from.clear();
+    }
     fmt::print("RVE #{}: {:g} um, V_f {:g}, sigma0 {:g} Pa: packing, bonding...\n", o.common.seed, o.size_um, o.vf,
                o.materials.sigma0);
     auto rve = specimen::make_rve(spec);
@@ -109,6 +119,9 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     };
     t.on_start = [&](const specimen::RveModel& m) { first = m.events().size(), pvd.write_frame(particle_snapshot(m)); };
     t.on_frame = [&](const experiment::Trigger&, const specimen::RveModel& m) { pvd.write_frame(particle_snapshot(m)); };
+    t.on_frame_restored = [&](const experiment::Trigger& tr) {  // frame k + 1 (0: on_start's) is on disk
+        pvd.add(tr.time, run.file(fmt::format("frames_{:06}.vtp", pvd.size())));
+    };
     t.on_map = [&](const experiment::Trigger& tr, const specimen::RveModel& m) {
         write_map(fmt::format("damage_map_{:.2f}pct.svg", 100 * tr.strain),
                   fmt::format("RVE #{} {}: damage at {:.2f} % strain", o.common.seed, to_string(t.kind), 100 * tr.at_strain), m);
@@ -121,6 +134,12 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     };
     const auto r = experiment::run_transverse_test(rve.model, t);
     bar.reset();
+    if (r.resumed_from_step >= 0) fmt::print("resumed from the checkpoint at step {}\n", r.resumed_from_step);
+    if (r.interrupted) {
+        io::JsonSummary js;
+        js.set("test", to_string(t.kind)).set("steps", r.steps);
+        conclude(run, std::move(js), {interrupted_problem(rve.model.step_count(), run)});
+    }
     write_map("damage_map_final.svg", fmt::format("RVE #{} {}: damage at the end", o.common.seed, to_string(t.kind)),
               rve.model);
     write_damage_counts(r.records, r.columns, run.file("damage_counts.csv"));
@@ -161,6 +180,7 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     js.set("damping", t.damping).set("max_mass_factor", r.max_mass_factor).set("quasi_static", r.quasi_static);
     js.set("release_events", r.release_events).set("size_um", o.size_um).set("vf", o.vf).set("seed", o.common.seed);
     js.set("porosity", o.porosity).set("threads", o.common.threads).set("wall_s", r.wall_seconds);
+    js.set("resumed_from_step", r.resumed_from_step);
     set_materials_summary(js, spec, rve);
     std::vector<std::string> problems;
     if (!r.target_reached) problems.push_back(fmt::format("stopped at the step limit after {} steps", r.steps));

@@ -29,17 +29,21 @@
 // `inclination_deg` is the band's angle to the plane normal to the loading axis, which is the
 // band normal's angle from the loading axis, folded into [0, 90] (the paper's 53 deg, Eq 26's
 // 45 + phi/2 = 56.5 deg); shear: the band direction counterclockwise from +x, in [0, 180).
+// Checkpoints (`checkpoint`): the state after the release is kept once, the load test's every
+// `every` steps (experiment/start_state.hpp); a resumed run ends with the same records and
+// numbers as one never stopped. A stop request ends the run with `interrupted` and no metrics.
 #include "crackle/damage.hpp"
 #include "crackle/experiment/biaxial_loadings.hpp"
 #include "crackle/experiment/curve_metrics.hpp"
 #include "crackle/experiment/damage_columns.hpp"
 #include "crackle/experiment/rate_control.hpp"
+#include "crackle/experiment/start_state.hpp"
+#include "crackle/experiment/wall_release.hpp"
 #include "crackle/experiment/strain_triggers.hpp"
 #include "crackle/measure/crack_angle.hpp"
 #include "crackle/protocol/load_test.hpp"
 #include "crackle/protocol/loading/edges.hpp"
 #include "crackle/protocol/loading/platens.hpp"
-#include "crackle/specimen/radius_expansion.hpp"
 
 #include <fmt/format.h>
 
@@ -86,6 +90,8 @@ struct TransverseTest {
     // Shear: sigma22 servoed to 0 by the edges' normal speed (pure shear); false: x fixed.
     bool pure_shear = true;
     double normal_servo_transits = 0.5;  // the servo's time constant in wave transits (as biaxial's)
+    protocol::CheckpointOptions checkpoint{};  // empty file: none
+    typename StrainTriggers<M>::Restored on_frame_restored{};  // resume: each frame the run had written
 };
 
 struct CrackBand {
@@ -121,6 +127,8 @@ struct TransverseResult {
     std::int64_t steps = 0;
     double wall_seconds = 0.0;
     double sigma22_at_peak = 0.0;  // Pa, shear: the edges' normal stress at the peak record (tension +)
+    bool interrupted = false;             // stopped by checkpoint.stop_flag: records so far, no metrics
+    std::int64_t resumed_from_step = -1;  // the model step the load resumed from; -1: not resumed
 };
 
 namespace detail {
@@ -181,38 +189,18 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     r.wave_speed = std::sqrt(opt.wave_modulus / r.mean_density);
     double mean_radius = area > 0 ? std::sqrt(area / (std::numbers::pi * static_cast<double>(p.size()))) : 0.0;
 
-    // Own the boundary: the packing walls back away slowly until free (dropping their locked-in
-    // stress at once is a shock that breaks interfaces), go, and the RVE comes to rest.
+    // Own the boundary: the packing walls back away slowly until free, go, and the RVE rests.
     model.integrator().damping = damping::Local(opt.damping);
-    r.removed_walls = model.walls().size();
-    const std::size_t events0 = model.events().size();
-    if (r.removed_walls > 0) {
-        model.use_critical_fraction(0.8);
-        const double v = 0.5 * opt.release_per_transit * r.wave_speed;
-        for (std::size_t k = 0; k < model.walls().size(); ++k) model.wall(k).velocity = -v * model.walls()[k].normal;
-        auto touching = [&] {
-            for (const auto& w : model.walls())
-                if (w.contacts > 0) return true;
-            return false;
-        };
-        model.compute_forces();
-        while (touching() && r.release_steps < opt.relax_max_steps * 10) model.step(), ++r.release_steps;
-        if (touching())
-            throw InvalidArgument(fmt::format("{}: the packing walls still touch the RVE after {} release steps; raise "
-                                              "release_per_transit (now {})", label, r.release_steps,
-                                              opt.release_per_transit));
-        while (!model.walls().empty()) model.remove_wall(model.walls().size() - 1);
-        double ratio = 0.0;
-        r.relax_steps = specimen::cycle_until(model, opt.relax_ratio, opt.relax_max_steps, 100, &ratio);
-        if (!(ratio < opt.relax_ratio))
-            r.warnings.push_back(fmt::format("[{}] after removing the {} packing walls the RVE was not at rest within "
-                                             "{} steps (unbalanced-force ratio {:.3g} > {:.3g})",
-                                             label, r.removed_walls, opt.relax_max_steps, ratio, opt.relax_ratio));
-    }
-    r.release_events = model.events().size() - events0;
-    if (r.release_events > 0)
-        r.warnings.push_back(fmt::format("[{}] {} damage events while the packing walls were released (locked-in "
-                                         "packing stress); they are not counted in the test", label, r.release_events));
+    const WallRelease release{.speed = 0.5 * opt.release_per_transit * r.wave_speed,
+                              .per_transit = opt.release_per_transit, .relax_ratio = opt.relax_ratio,
+                              .relax_max_steps = opt.relax_max_steps};
+    const auto prep = prepare_or_restore(model, opt.checkpoint, label, to_string(opt.kind),
+                                         [&] { return release_packing_walls(model, release, label); });
+    if (prep.numbers.size() != 4)
+        throw io::CheckpointError(fmt::format("{}: the start state reports {} numbers, not 4", label, prep.numbers.size()));
+    r.removed_walls = static_cast<std::size_t>(prep.numbers[0]), r.release_events = static_cast<std::size_t>(prep.numbers[3]);
+    r.release_steps = static_cast<long>(prep.numbers[1]), r.relax_steps = static_cast<long>(prep.numbers[2]);
+    r.warnings = prep.warnings;
 
     std::unique_ptr<protocol::Platens<M>> platens;
     std::unique_ptr<protocol::Edges<M>> edges;
@@ -269,7 +257,7 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
 
     DamageColumns<M> damage(model);
     StrainTriggers<M> maps(opt.maps_at, monitor.strain, opt.on_map, "maps_at strain");
-    StrainTriggers<M> frames(opt.frames_at, monitor.strain, opt.on_frame, "frames_at strain");
+    StrainTriggers<M> frames(opt.frames_at, monitor.strain, opt.on_frame, "frames_at strain", opt.on_frame_restored);
     std::vector<protocol::Loading<M>*> loadings{comp ? static_cast<protocol::Loading<M>*>(platens.get()) : edges.get(),
                                                 &damage, &maps, &frames};
     if (servo) loadings.push_back(servo.get());
@@ -288,6 +276,7 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     lo.step_limit = opt.step_limit;
     lo.csv = opt.csv;
     lo.on_progress = opt.on_progress;
+    lo.checkpoint = load_checkpoint(opt.checkpoint);
     // The stop rule sees no stress before arm_strain: the reaction spike of the boundary's
     // sudden start would otherwise pass for a peak that the curve then "drops" from.
     auto stop_monitor = monitor;
@@ -302,6 +291,9 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     r.target_reached = run.complete;
     r.steps = run.steps;
     r.dt = run.dt;
+    r.resumed_from_step = run.resumed_from_step;
+    r.interrupted = run.interrupted;
+    if (r.interrupted) return r;
     r.density_scaled = model.time_step_report().density_scaled;
     r.max_mass_factor = model.time_step_report().max_mass_factor;
     r.curve = curve_metrics(r.records, r.columns, opt.final_drop, opt.window, opt.quasi_static_threshold, arm);
