@@ -119,10 +119,31 @@ crackle_example_test(lattice_resume_extra lattice_compression EXIT 1 EXPECT "--r
                      ARGS --resume %WORK%/none --nx 8)
 
 # Checkpoint and resume: killed with SIGKILL, continued, identical to an uninterrupted run.
+# The lattice is killed at its first checkpoint (every 2000 steps, about 26 in the run).
 add_test(NAME example_lattice_resume
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:lattice_compression> -DWORK=${CRACKLE_WORK}/lattice_resume
+                 "-DARGS=--nx 16 --ny 32 --velocity 2e-3 --quiet --threads 1" -DEVERY=2000 -DFILES=stress_strain.csv
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
 set_tests_properties(example_lattice_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
+# A 15 um RVE in compression (about 20k load steps after a 45k-step release; the rate adaptive,
+# switched at 0.11 % strain), killed once its fourth VTK frame (1.5 % strain) is written: past
+# the 0.7 and 1.3 % maps and the switch, so the resumed run restores fired triggers (its
+# frames.pvd lists the frames written before the kill) and the rate control's state.
+add_test(NAME example_transverse_resume
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:transverse_compression> -DWORK=${CRACKLE_WORK}/transverse_resume
+                 "-DARGS=--size-um 15 --vf 0.4 --strain-per-transit 2e-4 --fast-per-transit 1e-3 --frame-strain 0.005 --threads 1 --quiet"
+                 -DEVERY=1000 -DKILL_WHEN=frames_000003.vtp "-DFILES=curve.csv;damage_counts.csv;frames.pvd"
+                 -DSAME_SUMMARY=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
+set_tests_properties(example_transverse_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
+# --resume of a folder no checkpointed run wrote, and bad --checkpoint-every, refused by name.
+crackle_example_test(compression_resume_nothing transverse_compression EXIT 1 EXPECT "--resume" "arguments.txt"
+                     ARGS --resume %WORK%/none)
+crackle_example_test(shear_resume_extra transverse_shear EXIT 1 EXPECT "--resume" "no other option"
+                     ARGS --resume %WORK%/none --size-um 15)
+crackle_example_test(compression_checkpoint_negative transverse_compression EXIT nonzero EXPECT "--checkpoint-every" "-5"
+                     ARGS --checkpoint-every -5 --out %WORK%/out)
+crackle_example_test(shear_checkpoint_nan transverse_shear EXIT nonzero EXPECT "--checkpoint-every" "nan"
+                     ARGS --checkpoint-every nan --out %WORK%/out)
 
 # Small RVEs to final failure (15 um, V_f 0.4, a fast rate: seconds, not converged).
 foreach(kind IN ITEMS compression shear)

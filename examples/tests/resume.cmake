@@ -1,25 +1,32 @@
 # A run killed with SIGKILL between checkpoints and continued with
-# --resume DIR ends with the same stress_strain.csv, byte for byte, as a run never stopped;
-# the killed folder is recognised as unfinished until then, and the summary says where it resumed.
-#   cmake -DEXE=... -DWORK=... -P resume.cmake
+# --resume DIR ends with the same FILES, byte for byte, as a run never stopped (and, with
+# SAME_SUMMARY, the same summary.json but for its wall time and resume step); the killed folder
+# is recognised as unfinished until then, and the summary says where it resumed.
+#   cmake -DEXE=... -DWORK=... "-DARGS=..." -DEVERY=<steps> "-DFILES=<file>;..." [-DKILL_WHEN=<file>]
+#         [-DSAME_SUMMARY=ON] -P resume.cmake
+# KILL_WHEN: a file of the run's folder whose appearance triggers the kill (default the
+# first checkpoint), so that the kill comes past what the test wants checkpointed.
 file(REMOVE_RECURSE ${WORK})
-set(args --nx 16 --ny 32 --velocity 2e-3 --quiet --threads 1)
+separate_arguments(args UNIX_COMMAND "${ARGS}")
+if(NOT KILL_WHEN)
+  set(KILL_WHEN checkpoint.bin)
+endif()
 execute_process(COMMAND ${EXE} ${args} --out ${WORK}/reference RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "reference run failed: ${rc}")
 endif()
-# Killed with SIGKILL as soon as its first checkpoint exists (polled, so a loaded machine
-# cannot make the kill come before it), well before its last of about 26.
+# Killed with SIGKILL as soon as KILL_WHEN exists (polled, so a loaded machine cannot make the
+# kill come before it).
 set(kill [=[
 "$0" "$@" & pid=$!
 i=0
-while [ ! -f "$CK" ] && [ $i -lt 2400 ]; do sleep 0.05; i=$((i + 1)); done
+while [ ! -f "$KILL_WHEN" ] && [ $i -lt 2400 ]; do sleep 0.05; i=$((i + 1)); done
 kill -KILL $pid
 wait $pid
 echo "exit $?"
 ]=])
-set(ENV{CK} ${WORK}/killed/checkpoint.bin)
-execute_process(COMMAND sh -c "${kill}" ${EXE} ${args} --checkpoint-every 2000 --out ${WORK}/killed
+set(ENV{KILL_WHEN} ${WORK}/killed/${KILL_WHEN})
+execute_process(COMMAND sh -c "${kill}" ${EXE} ${args} --checkpoint-every ${EVERY} --out ${WORK}/killed
                 OUTPUT_VARIABLE status)
 if(NOT status MATCHES "exit 137" OR NOT EXISTS ${WORK}/killed/checkpoint.bin OR NOT EXISTS ${WORK}/killed/RUNNING)
   message(FATAL_ERROR "the run was not killed mid-run (${status}): no SIGKILL, checkpoint.bin or RUNNING marker")
@@ -32,9 +39,22 @@ file(READ ${WORK}/killed/summary.json summary)
 if(NOT summary MATCHES "\"resumed_from_step\": [1-9][0-9]*" OR NOT summary MATCHES "\"complete\": true")
   message(FATAL_ERROR "the resumed run's summary does not say it resumed and completed:\n${summary}")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/reference/stress_strain.csv
-                        ${WORK}/killed/stress_strain.csv RESULT_VARIABLE diff)
-if(NOT diff EQUAL 0)
-  message(FATAL_ERROR "the resumed run's stress_strain.csv differs from the uninterrupted run's")
+string(REGEX MATCH "\"resumed_from_step\": [0-9]+" resumed "${summary}")
+foreach(f IN LISTS FILES)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${WORK}/reference/${f} ${WORK}/killed/${f}
+                  RESULT_VARIABLE diff)
+  if(NOT diff EQUAL 0)
+    message(FATAL_ERROR "the resumed run's ${f} differs from the uninterrupted run's")
+  endif()
+endforeach()
+if(SAME_SUMMARY)
+  foreach(run reference killed)
+    file(STRINGS ${WORK}/${run}/summary.json lines_${run})
+    list(FILTER lines_${run} EXCLUDE REGEX "\"(wall_s|resumed_from_step)\":")
+  endforeach()
+  if(NOT lines_reference STREQUAL lines_killed)
+    message(FATAL_ERROR "the resumed run's summary.json differs from the uninterrupted run's:\n${lines_killed}\n"
+                        "against\n${lines_reference}")
+  endif()
 endif()
-message(STATUS "killed, resumed (${CMAKE_MATCH_0}), identical")
+message(STATUS "killed, resumed (${resumed}), identical")
