@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <numeric>
+#include <optional>
 
 using namespace crackle;
 using namespace crackle::experiment;
@@ -52,7 +53,9 @@ int run_case(std::vector<std::string> args) {
     EnvelopeCase c;
     std::string path, out;
     int threads = examples::default_threads();
+    std::int64_t every = 0;
     add_settings(app, s);
+    app.add_option("--checkpoint-every", every);
     for (auto* o : {app.add_option("--id", c.id), app.add_option("--path", path), app.add_option("--out", out)}) o->required();
     app.add_option("--target", c.target), app.add_option("--fraction", c.fraction), app.add_option("--seed", c.seed);
     app.add_option("--threads", threads);
@@ -62,11 +65,35 @@ int run_case(std::vector<std::string> args) {
         c.path = parse_biaxial_path(path);
         // The sweep owns the case folder (its log.txt is there already): no RunFolder here.
         const auto spec = rve_spec(s, c.seed);
-        auto rve = specimen::make_rve(spec);
-        rve.model.set_threads(threads);
-        const auto r = run_envelope_case(rve, c, {.strain_per_transit = s.rate, .dt_factor = s.dt_factor}, out);
+        BiaxialTest test{.strain_per_transit = s.rate, .dt_factor = s.dt_factor};
+        test.checkpoint = examples::case_checkpoint(out, every);  // the case in flight when the sweep was killed
+        std::optional<specimen::Rve> rve;
+        auto run = [&] {
+            rve.emplace(specimen::make_rve(spec));
+            rve->model.set_threads(threads);
+            return run_envelope_case(*rve, c, test, out);
+        };
+        EnvelopeCaseRun r;
+        try {
+            r = run();
+        } catch (const io::CheckpointError& e) {  // read whole but not this case's: start it again
+            if (test.checkpoint.resume_from.empty()) throw;
+            fmt::print(stderr, "{}: {}: the case starts again\n", c.id, e.what());
+            test.checkpoint.resume_from.clear();
+            r = run();
+        }
+        if (r.result.interrupted) {
+            io::JsonSummary js;
+            js.set("complete", false).set("failure", fmt::format("interrupted by a signal at step {}; rerun the sweep "
+                                                                 "to continue from {}", rve->model.step_count(),
+                                                                 test.checkpoint.file.string()));
+            js.write(std::filesystem::path(out) / "summary.json");
+            throw examples::RunFailed(fmt::format("{}: interrupted; its checkpoint continues it", c.id));
+        }
+        if (r.result.resumed_from_step >= 0) fmt::print("{}: resumed from step {}\n", c.id, r.result.resumed_from_step);
         auto js = envelope_case_summary(r);
-        examples::set_materials_summary(js, spec, rve);
+        js.set("resumed_from_step", r.result.resumed_from_step);
+        examples::set_materials_summary(js, spec, *rve);
         js.write(std::filesystem::path(out) / "summary.json");
         fmt::print("{}: sigma22 {:.2f} MPa, tau23 {:.2f} MPa, {} steps, {:.1f} s\n", c.id, r.point.sigma22 * 1e-6,
                    r.point.tau23 * 1e-6, r.result.steps, r.result.wall_seconds);
@@ -83,12 +110,16 @@ int main(int argc, char** argv) {
     examples::CommonOptions c{.out = "out/biaxial_envelope"};
     bool quick = false, paper = false, tiny = false;
     unsigned workers = 0;
+    std::int64_t every = 0;
     app.add_flag("--quick", quick, "30 um RVE, 7 points, rate 2e-4 per transit (the default)");
     app.add_flag("--paper", paper, "63 um RVE, 13 points as Fig 18, rate 5e-5 per transit");
     app.add_flag("--tiny", tiny)->group("");  // the ctest's: 15 um, 5 points
     add_settings(app, s);
     app.add_option("--seeds", s.seeds, "RVEs #seed .. #seed+N-1, each its own envelope")->check(CLI::Range(1, 100));
     app.add_option("--workers", workers, "cases at a time (default: one per core; under mpirun one per rank)");
+    app.add_option("--checkpoint-every", every, "each case's state every N steps in its folder, so that a rerun of a "
+                                                "killed sweep continues the cases in flight (0: only on SIGINT/SIGTERM)")
+        ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 62));
     examples::add_common_options(app, c);
     app.get_option("--threads")->description("threads of each case's step loop (default: cores / workers)");
     return examples::run_main(argc, argv, app, [&] {
@@ -108,10 +139,13 @@ int main(int argc, char** argv) {
             std::vector<std::string> a{"--id", e.id, "--path", to_string(e.path), "--target", fmt::format("{}", e.target),
                                        "--fraction", fmt::format("{}", e.fraction), "--seed", std::to_string(e.seed),
                                        "--size-um", fmt::format("{}", s.size_um), "--rate", fmt::format("{}", s.rate),
-                                       "--dt-factor", fmt::format("{}", s.dt_factor), "--out", "{out}"};
+                                       "--dt-factor", fmt::format("{}", s.dt_factor), "--checkpoint-every",
+                                       std::to_string(every), "--out", "{out}"};
             return a.insert(a.end(), ma.begin(), ma.end()), a;
         };
         sweep::Options opt;
+        opt.keep_on_rerun = {examples::checkpoint_file, experiment::start_checkpoint(examples::checkpoint_file).string()};
+        opt.volatile_keys.push_back("resumed_from_step");
         opt.workers = workers, opt.threads_per_case = app.count("--threads") ? static_cast<unsigned>(c.threads) : 0u;
         if (!c.quiet) opt.on_progress = sweep::progress_printer(stdout);
         std::vector<std::uint64_t> seeds(s.seeds);

@@ -10,6 +10,7 @@
 //   examples::CheckpointCli ck;  examples::add_checkpoint_options(app, ck);
 //   auto run = examples::open_run_folder(c.out, app.get_name(), ck);
 //   opt.checkpoint = examples::checkpoint_options(ck, run);
+#include "crackle/experiment/start_state.hpp"
 #include "crackle/io/file.hpp"
 #include "crackle/io/run_folder.hpp"
 #include "crackle/protocol/load_test.hpp"
@@ -92,13 +93,25 @@ inline crackle::io::RunFolder open_run_folder(const std::string& out, std::strin
     return crackle::io::RunFolder(out, program, crackle::io::RunFolder::Continue{});
 }
 
+// SIGINT and SIGTERM set the flag returned (a run then writes a last checkpoint and stops);
+// a second signal ends the program at once.
+inline const volatile std::sig_atomic_t* install_stop_handler() {
+    struct sigaction sa {};
+    sa.sa_handler = detail::request_stop;
+    sa.sa_flags = SA_RESETHAND;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+    return &detail::stop_requested;
+}
+
 // The load test's checkpoint options for this run; installs the SIGINT/SIGTERM handler and,
 // for a fresh run, keeps its arguments for --resume.
 inline crackle::protocol::CheckpointOptions checkpoint_options(const CheckpointCli& c, const crackle::io::RunFolder& run) {
     crackle::protocol::CheckpointOptions o;
     o.every = c.every;
     o.file = run.file(checkpoint_file);
-    o.stop_flag = &detail::stop_requested;
+    o.stop_flag = install_stop_handler();
     if (!c.resume.empty()) {
         o.resume_from = o.file;
     } else {
@@ -111,12 +124,28 @@ inline crackle::protocol::CheckpointOptions checkpoint_options(const CheckpointC
         }
         crackle::io::write_file_atomically(run.file(arguments_file), text);
     }
-    struct sigaction sa {};
-    sa.sa_handler = detail::request_stop;
-    sa.sa_flags = SA_RESETHAND;  // a second signal ends the program at once
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+    return o;
+}
+
+// For a run that someone else starts again in the same folder (a sweep's case): checkpoints in
+// `dir` every `every` steps, continued when the ones there read whole (start state, and the load
+// test's when there is one), else a fresh run: damaged ones are removed, with a note on stderr.
+inline crackle::protocol::CheckpointOptions case_checkpoint(const std::filesystem::path& dir, std::int64_t every) {
+    namespace fs = std::filesystem;
+    crackle::protocol::CheckpointOptions o;
+    o.every = every;
+    o.file = dir / checkpoint_file;
+    o.stop_flag = install_stop_handler();
+    const auto start = crackle::experiment::start_checkpoint(o.file);
+    if (!fs::exists(start)) return o;
+    try {
+        crackle::io::read_checkpoint(start);
+        if (fs::exists(o.file)) crackle::io::read_checkpoint(o.file);
+        o.resume_from = o.file;
+    } catch (const crackle::io::CheckpointError& e) {
+        fmt::print(stderr, "{}: the run starts again\n", e.what());
+        fs::remove(start), fs::remove(o.file);
+    }
     return o;
 }
 

@@ -14,8 +14,12 @@
 // Damage counts and the crack band cover the events since loading began; the band is fitted
 // (measure/crack_angle.hpp) to the cracks (matrix cracks, debonds, fibre breaks; not interface
 // yields) up to final failure, angles counterclockwise from +x (the sigma22 axis).
+// Checkpoints (`checkpoint`) as the transverse test's: the state after the release once, the
+// load test's every `every` steps (experiment/start_state.hpp); a resumed run ends as one never
+// stopped. A stop request ends the run with `interrupted` and no strength.
 #include "crackle/experiment/biaxial_loadings.hpp"
 #include "crackle/experiment/biaxial_options.hpp"
+#include "crackle/experiment/start_state.hpp"
 #include "crackle/protocol/loading/edges.hpp"
 #include "crackle/protocol/loading/platens.hpp"
 #include "crackle/protocol/loading/servo_platens.hpp"
@@ -47,6 +51,19 @@ inline HeldBand band_of(const protocol::RecordTable& t, std::size_t from, std::s
     }
     return b;
 }
+// The last load's strain origin, set as its ramp begins; a loading only to be kept in
+// checkpoints (a resumed run does not begin that stage again).
+template <class M>
+class StrainOrigin : public protocol::Loading<M> {
+public:
+    std::shared_ptr<double> value = std::make_shared<double>(0.0);
+    void columns(const M&, protocol::RecordRow&) const override {}
+    std::vector<double> saved_state() const override { return {*value}; }
+    void restore_saved_state(const std::vector<double>& v) override {
+        if (v.size() != 1) throw InvalidArgument(fmt::format("strain origin: checkpoint state of {} values, not 1", v.size()));
+        *value = v[0];
+    }
+};
 }  // namespace detail
 
 template <class M>
@@ -75,30 +92,39 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     // speed until nothing touches them: removed at once, the packing's locked-in stress (tens
     // of MPa) is released as a wave that breaks bonds and flings loose discs out of the box.
     model.integrator().damping = damping::Local(opt.damping);
-    r.removed_walls = model.walls().size();
-    if (r.removed_walls > 0) {
-        model.use_critical_fraction(0.8);
-        for (std::size_t k = 0; k < model.walls().size(); ++k) model.wall(k).velocity = -v * model.walls()[k].normal;
-        auto touching = [&] {
-            std::size_t n = 0;
-            for (const auto& w : model.walls()) n += w.contacts;
-            return n;
-        };
-        long backed = 0;
-        do model.step(), ++backed;
-        while (touching() > 0 && backed < 10 * opt.relax_max_steps);
-        if (touching() > 0)
-            r.warnings.push_back(fmt::format("[{}] the packing walls still touched the RVE after backing off {} steps",
-                                             label, backed));
-        while (!model.walls().empty()) model.remove_wall(model.walls().size() - 1);
-        double ratio = 0.0;
-        specimen::cycle_until(model, opt.relax_ratio, opt.relax_max_steps, 100, &ratio);
-        if (!(ratio < opt.relax_ratio))
-            r.warnings.push_back(fmt::format("[{}] the RVE was not at rest {} steps after its {} packing walls were "
-                                             "removed (unbalanced-force ratio {:.3g})",
-                                             label, opt.relax_max_steps, r.removed_walls, ratio));
-    }
-    r.release_events = model.events().size() - events_before;
+    const auto prep = prepare_or_restore(model, opt.checkpoint, label, to_string(opt.path), [&] {
+        Preparation out;
+        const std::size_t walls = model.walls().size();
+        if (walls > 0) {
+            model.use_critical_fraction(0.8);
+            for (std::size_t k = 0; k < model.walls().size(); ++k) model.wall(k).velocity = -v * model.walls()[k].normal;
+            auto touching = [&] {
+                std::size_t n = 0;
+                for (const auto& w : model.walls()) n += w.contacts;
+                return n;
+            };
+            long backed = 0;
+            do model.step(), ++backed;
+            while (touching() > 0 && backed < 10 * opt.relax_max_steps);
+            if (touching() > 0)
+                out.warnings.push_back(fmt::format("[{}] the packing walls still touched the RVE after backing off {} "
+                                                   "steps", label, backed));
+            while (!model.walls().empty()) model.remove_wall(model.walls().size() - 1);
+            double ratio = 0.0;
+            specimen::cycle_until(model, opt.relax_ratio, opt.relax_max_steps, 100, &ratio);
+            if (!(ratio < opt.relax_ratio))
+                out.warnings.push_back(fmt::format("[{}] the RVE was not at rest {} steps after its {} packing walls "
+                                                   "were removed (unbalanced-force ratio {:.3g})",
+                                                   label, opt.relax_max_steps, walls, ratio));
+        }
+        out.numbers = {static_cast<double>(walls), static_cast<double>(model.events().size() - events_before)};
+        return out;
+    });
+    if (prep.numbers.size() != 2)
+        throw io::CheckpointError(fmt::format("{}: the start state reports {} numbers, not 2", label, prep.numbers.size()));
+    r.removed_walls = static_cast<std::size_t>(prep.numbers[0]);
+    r.release_events = static_cast<std::size_t>(prep.numbers[1]);
+    r.warnings = prep.warnings;
 
     protocol::Edges<M> edges(model);
     const bool platens_on_x = opt.path == compression || opt.path == path_b;
@@ -150,7 +176,8 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     // The last load runs as two stages of one drive: a ramp over arm_transits wave transits
     // (the start-up wave would trip the drop rule at a tiny peak), then on to final failure.
     // The stop rules read strains from the start of that load.
-    auto offset = std::make_shared<double>(0.0);
+    detail::StrainOrigin<M> origin;
+    auto offset = origin.value;
     protocol::Monitor rel = last;
     rel.strain = [raw = last.strain, offset] { return raw() - *offset; };
     rel.steps_to = [steps_per_strain](double target, double) { return target * steps_per_strain; };
@@ -195,8 +222,10 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     if (platens) loadings.push_back(platens.get());
     if (ratio_servo) loadings.push_back(ratio_servo.get());
     loadings.push_back(&stress_columns);
+    loadings.push_back(&origin);
     protocol::LoadTestOptions lo{.label = label, .records_per_stage = opt.records, .step_limit = opt.step_limit,
-                                 .csv = opt.csv, .on_progress = opt.on_progress};
+                                 .csv = opt.csv, .on_progress = opt.on_progress,
+                                 .checkpoint = load_checkpoint(opt.checkpoint)};
     const std::int64_t step0 = model.step_count();
     const std::size_t event0 = model.events().size();
     auto run = protocol::run_load_test(model, lo, loadings, stages);
@@ -206,6 +235,9 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     r.warnings.insert(r.warnings.end(), run.warnings.begin(), run.warnings.end());
     r.steps = run.steps;
     r.dt = run.dt;
+    r.resumed_from_step = run.resumed_from_step;
+    r.interrupted = run.interrupted;
+    if (r.interrupted) return r;
     const auto& fin = r.stages.back();
     r.preload_reached = r.stages.size() == 2 || r.stages.front().stop == protocol::StopReason::target_stress;
     if (!r.preload_reached)

@@ -134,6 +134,11 @@ public:
         set_speed_(speed_ * static_cast<double>(step_) / static_cast<double>(ramp_));
     }
     void columns(const M&, protocol::RecordRow&) const override {}
+    std::vector<double> saved_state() const override { return {active_ ? 1.0 : 0.0, static_cast<double>(step_)}; }
+    void restore_saved_state(const std::vector<double>& v) override {
+        if (v.size() != 2) throw InvalidArgument(fmt::format("soft start: checkpoint state of {} values, not 2", v.size()));
+        active_ = v[0] != 0.0, step_ = static_cast<std::int64_t>(v[1]);  // the drive's speed is its own state
+    }
 
 private:
     std::function<void(double)> set_speed_;

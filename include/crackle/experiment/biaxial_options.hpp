@@ -92,6 +92,7 @@ struct BiaxialTest {
     std::filesystem::path csv{};       // the record table as it is written
     std::string label{};               // default: the path's name
     protocol::ProgressCallback on_progress{};
+    protocol::CheckpointOptions checkpoint{};  // as the transverse test's (experiment/start_state.hpp)
 };
 
 inline void validate(const BiaxialTest& t) {
@@ -156,6 +157,8 @@ struct BiaxialResult {
     double wave_speed = 0.0, loaded_length = 0.0, strain_rate = 0.0, boundary_velocity = 0.0;
     double dt = 0.0, critical_dt = 0.0, wall_seconds = 0.0;
     std::vector<std::string> warnings;
+    bool interrupted = false;             // stopped by checkpoint.stop_flag: records so far, no strength
+    std::int64_t resumed_from_step = -1;  // the model step the load resumed from; -1: not resumed
 };
 
 }  // namespace crackle::experiment

@@ -33,7 +33,8 @@ struct EnvelopeCaseRun {
 };
 
 // Runs case `c` with the loading settings of `test` (its path, target, label and csv are the
-// case's) on `rve`, writing the case files into `dir`.
+// case's) on `rve`, writing the case files into `dir`. With test.checkpoint set, a stop request
+// returns an interrupted result, without point or map.
 inline EnvelopeCaseRun run_envelope_case(specimen::Rve& rve, const EnvelopeCase& c, BiaxialTest test,
                                          const std::filesystem::path& dir) {
     test.path = c.path;
@@ -43,6 +44,7 @@ inline EnvelopeCaseRun run_envelope_case(specimen::Rve& rve, const EnvelopeCase&
     const std::size_t before = rve.model.events().size();
     EnvelopeCaseRun run;
     run.result = run_biaxial_test(rve.model, test);
+    if (run.result.interrupted) return run;  // no point yet: its checkpoint continues it
     run.point = envelope_point(c, run.result);
     const auto& ev = rve.model.events().events();
     const std::size_t from = std::min(ev.size(), before + run.result.release_events);  // loading's own events

@@ -55,15 +55,15 @@ public:
     std::size_t running() const { return running_.size(); }
 
     // Clears the case's folder (an unfinished case leaves nothing behind to be mistaken for
-    // output of this run) and starts it. A case that cannot start is a failed result at once.
+    // output of this run; but Options::keep_on_rerun) and starts it. A case that cannot start is
+    // a failed result at once.
     void start(std::size_t index) {
         const Case& c = sweep_.cases().at(index);
         // Absolute, so a case that changes its working directory still finds its folder.
         const auto dir = std::filesystem::absolute(sweep_.case_dir(index));
         Running r{index, wall_now(), nullptr};
         try {
-            std::filesystem::remove_all(dir);
-            std::filesystem::create_directories(dir);
+            clear(dir);
             r.child = std::make_unique<ChildProcess>(c.program, expand_args(c, dir), dir / "log.txt", env_);
         } catch (const std::exception& e) {
             CaseResult res = base_result(index, r.started);
@@ -90,6 +90,17 @@ public:
     }
 
 private:
+    void clear(const std::filesystem::path& dir) const {
+        namespace fs = std::filesystem;
+        if (fs::is_directory(dir))
+            for (const auto& e : std::vector<fs::directory_entry>(fs::directory_iterator(dir), fs::directory_iterator()))
+                if (!e.is_regular_file() || std::find(opt_.keep_on_rerun.begin(), opt_.keep_on_rerun.end(),
+                                                      e.path().filename().string()) == opt_.keep_on_rerun.end())
+                    fs::remove_all(e.path());
+        if (fs::exists(dir) && !fs::is_directory(dir)) fs::remove(dir);
+        fs::create_directories(dir);
+    }
+
     struct Running {
         std::size_t index;
         double started;

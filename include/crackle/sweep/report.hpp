@@ -60,6 +60,9 @@ struct Options {
     std::vector<std::string> columns;
     // Keys whose values differ from run to run; written to timings.csv instead of table.csv.
     std::vector<std::string> volatile_keys{"wall_s"};
+    // Files of an unfinished case's folder kept when it runs again (its checkpoints, so that it
+    // resumes: the case itself must judge them); everything else there is cleared.
+    std::vector<std::string> keep_on_rerun{};
     std::size_t log_tail_lines = 15;       // lines of a failed case's log kept in the report
     bool use_mpi = true;                   // under mpirun with >1 rank (and built with MPI)
     std::function<void(const ProgressEvent&)> on_progress;  // called once per finished case
