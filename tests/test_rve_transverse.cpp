@@ -11,6 +11,10 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <limits>
 #include <string>
 
@@ -261,6 +265,56 @@ TEST_CASE("rve compression: the adaptive rate runs fast while nothing is broken 
     CHECK(r.rate_switch.strain <= e[before]);
     CHECK(before > 2);
     CHECK(after > 2);
+}
+
+TEST_CASE("rve compression: stopped with a checkpoint and resumed, the run ends as one never stopped") {
+    namespace fs = std::filesystem;
+    const char* base = std::getenv("CRACKLE_TEST_OUT");
+    const auto dir = fs::path(base ? base : "test_out") / "rve_checkpoint";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const auto& ref = compression1();
+    volatile std::sig_atomic_t stop = 0;
+    int maps = 0;
+    auto t = fast(experiment::TransverseKind::compression);
+    t.maps_at = {0.005};
+    t.on_map = [&](const experiment::Trigger&, const RveModel&) { ++maps; };
+    t.checkpoint.file = dir / "checkpoint.bin";
+    t.checkpoint.stop_flag = &stop;
+    t.on_progress = [&](const protocol::LoadProgress& p) {
+        if (p.step >= ref.steps * 2 / 3) stop = 1;  // past the map's strain, before the peak
+    };
+    {
+        auto rve = make_rve(small(1));
+        const auto r = experiment::run_transverse_test(rve.model, t);
+        REQUIRE(r.interrupted);
+        CHECK(r.steps < ref.steps);
+        CHECK(maps == 1);
+        CHECK(fs::exists(experiment::start_checkpoint(t.checkpoint.file)));
+    }
+    stop = 0;
+    t.on_progress = {};
+    t.checkpoint.resume_from = t.checkpoint.file;
+    auto rve = make_rve(small(1));
+    const auto r = experiment::run_transverse_test(rve.model, t);
+    CHECK(r.resumed_from_step > 0);
+    CHECK_FALSE(r.interrupted);
+    CHECK(maps == 1);  // fired before the stop: not again
+    REQUIRE(r.maps.size() == 1);
+    CHECK(r.maps[0].step > 0);
+    CHECK(r.steps == ref.steps);
+    CHECK(r.curve.strength == ref.curve.strength);
+    CHECK(r.release_steps == ref.release_steps);
+    CHECK(r.warnings == ref.warnings);
+    REQUIRE(r.records.size() == ref.records.size());
+    for (std::size_t i = 0; i < r.records.size(); ++i)
+        CHECK(std::memcmp(r.records.row(i).data(), ref.records.row(i).data(), r.records.row(i).size() * sizeof(double)) == 0);
+
+    auto elsewhere = t;
+    elsewhere.checkpoint.resume_from = dir / "none" / "checkpoint.bin";
+    auto fresh = make_rve(small(1));
+    CHECK_THROWS_WITH_AS(experiment::run_transverse_test(fresh.model, elsewhere),
+                         doctest::Contains("none/checkpoint_start.bin': no such file"), io::CheckpointError);
 }
 
 TEST_CASE("rve test: bad settings are refused, naming the setting and the value") {

@@ -194,10 +194,12 @@ TEST_CASE("a rerun skips finished cases and reruns truncated, incomplete and fai
     std::ofstream(dir / "sweep" / "c2" / "summary.json", std::ios::trunc) << "{\n  \"x\": 2,\n  \"squ";
     fs::remove(dir / "sweep" / "c4" / "summary.json");
     std::ofstream(dir / "sweep" / "c4" / "stale.vtp") << "old";
+    std::ofstream(dir / "sweep" / "c4" / "checkpoint.bin") << "state";  // kept: the case judges it
     const auto untouched = fs::last_write_time(dir / "sweep" / "c1" / "summary.json");
 
     std::vector<std::string> progress;
     Options o = quiet(2);
+    o.keep_on_rerun = {"checkpoint.bin"};
     o.on_progress = [&](const ProgressEvent& e) { progress.push_back(progress_line(e)); };
     const Report second = run(s, o);
     CHECK(second.ok());
@@ -209,6 +211,7 @@ TEST_CASE("a rerun skips finished cases and reruns truncated, incomplete and fai
     CHECK(second.cases[1].state == CaseState::done);
     CHECK(fs::last_write_time(dir / "sweep" / "c1" / "summary.json") == untouched);
     CHECK_FALSE(fs::exists(dir / "sweep" / "c4" / "stale.vtp"));  // folder cleared before the rerun
+    CHECK(slurp(dir / "sweep" / "c4" / "checkpoint.bin") == "state");
     CHECK(slurp(dir / "sweep" / "table.csv") == table);
     REQUIRE(progress.size() == 2);
     CHECK(progress[0].starts_with("[sweep] 1/2  c"));

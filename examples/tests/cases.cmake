@@ -135,6 +135,13 @@ add_test(NAME example_transverse_resume
                  -DEVERY=1000 -DKILL_WHEN=frames_000003.vtp "-DFILES=curve.csv;damage_counts.csv;frames.pvd"
                  -DSAME_SUMMARY=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
 set_tests_properties(example_transverse_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
+# Shear: the edges and the normal servo resume (about 5k load steps; killed at 0.4 % strain).
+add_test(NAME example_shear_resume
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:transverse_shear> -DWORK=${CRACKLE_WORK}/shear_resume
+                 "-DARGS=--size-um 15 --vf 0.4 --strain-per-transit 2e-4 --frame-strain 0.002 --threads 1 --quiet"
+                 -DEVERY=300 -DKILL_WHEN=frames_000002.vtp "-DFILES=curve.csv;damage_counts.csv;frames.pvd"
+                 -DSAME_SUMMARY=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
+set_tests_properties(example_shear_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
 # --resume of a folder no checkpointed run wrote, and bad --checkpoint-every, refused by name.
 crackle_example_test(compression_resume_nothing transverse_compression EXIT 1 EXPECT "--resume" "arguments.txt"
                      ARGS --resume %WORK%/none)
@@ -172,6 +179,14 @@ if(TARGET biaxial_envelope)
                        ARGS --sigma0 inf --out %WORK%/out)
   crackle_example_test(envelope_parameters_unfinished biaxial_envelope EXIT 1 EXPECT "not a finished run"
                        "%WORK%/unfinished" SETUP unfinished_run ARGS --parameters %WORK%/unfinished --out %WORK%/out)
+  # One envelope case (15 um RVE #1, path B: servo-held compression to 20 MPa, then shear), as
+  # the sweep runs it, killed in flight and run again: it resumes from its folder's checkpoints.
+  add_test(NAME example_envelope_case_resume
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:biaxial_envelope> -DWORK=${CRACKLE_WORK}/envelope_case_resume
+                   "-DARGS=--crackle-sweep-case --id s1_B1 --path path_b --target 20e6 --fraction 0 --seed 1 --size-um 15 --rate 2e-4 --dt-factor 2 --threads 1"
+                   -DEVERY=2000 -DKILL_WHEN=checkpoint.bin -DFILES=curve.csv -DSAME_SUMMARY=ON -DRERUN=ON
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
+  set_tests_properties(example_envelope_case_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
   crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "5 of 5 cases" NO_ROW TIMEOUT 400
                        SUMMARY cases Yt_Pa Yc_Pa St_Pa wall_s matrix_file fibre_file sigma0_Pa
                        FILES envelope.csv criteria.csv envelope.svg debonds.svg matrix_cracks.svg table.csv

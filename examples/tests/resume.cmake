@@ -6,7 +6,11 @@
 #         [-DSAME_SUMMARY=ON] -P resume.cmake
 # KILL_WHEN: a file of the run's folder whose appearance triggers the kill (default the
 # first checkpoint), so that the kill comes past what the test wants checkpointed.
+# RERUN=ON: the run is continued by running it again as it was (a sweep's case, which
+# resumes from the checkpoints in its folder), not with --resume; no RUNNING marker then.
 file(REMOVE_RECURSE ${WORK})
+file(MAKE_DIRECTORY ${WORK}/reference ${WORK}/killed)  # a sweep's case writes into a folder made for it
+set(ENV{OMP_WAIT_POLICY} passive)  # no re-exec (examples/support/run.hpp): a case's argv is rebuilt
 separate_arguments(args UNIX_COMMAND "${ARGS}")
 if(NOT KILL_WHEN)
   set(KILL_WHEN checkpoint.bin)
@@ -28,10 +32,15 @@ echo "exit $?"
 set(ENV{KILL_WHEN} ${WORK}/killed/${KILL_WHEN})
 execute_process(COMMAND sh -c "${kill}" ${EXE} ${args} --checkpoint-every ${EVERY} --out ${WORK}/killed
                 OUTPUT_VARIABLE status)
-if(NOT status MATCHES "exit 137" OR NOT EXISTS ${WORK}/killed/checkpoint.bin OR NOT EXISTS ${WORK}/killed/RUNNING)
+if(NOT status MATCHES "exit 137" OR NOT EXISTS ${WORK}/killed/checkpoint.bin
+   OR (NOT RERUN AND NOT EXISTS ${WORK}/killed/RUNNING))
   message(FATAL_ERROR "the run was not killed mid-run (${status}): no SIGKILL, checkpoint.bin or RUNNING marker")
 endif()
-execute_process(COMMAND ${EXE} --resume ${WORK}/killed RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+set(again ${EXE} --resume ${WORK}/killed)
+if(RERUN)
+  set(again ${EXE} ${args} --checkpoint-every ${EVERY} --out ${WORK}/killed)
+endif()
+execute_process(COMMAND ${again} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "resume failed (${rc}): ${out}${err}")
 endif()
