@@ -4,6 +4,7 @@
 // cases, so that the criteria pass through the lattice's own C1, C2, C3 (exposure 1); a
 // path-B point placed by the plan holds its sigma22; the pictures name what they show; an
 // envelope folder refuses a rerun with other RVE materials.
+#include "test_out.hpp"
 #include "test_support.hpp"
 #include "../examples/support/materials.hpp"
 
@@ -113,10 +114,7 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
 // other settings, which sweep::claim_folder refuses.
 TEST_CASE("envelope folder: a rerun with other materials or another sigma0 is refused") {
     namespace fs = std::filesystem;
-    const char* base = std::getenv("CRACKLE_TEST_OUT");
-    const auto dir = fs::path(base ? base : "test_out") / "envelope_materials";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    const auto dir = test::fresh_test_dir("envelope_materials");
     fs::copy(specimen::default_parameters_dir(), dir / "parameters");
     const auto text = [&](double sigma0) {
         specimen::RveSpec spec;

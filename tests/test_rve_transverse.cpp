@@ -5,6 +5,7 @@
 // the packing porosity is 0.17 (docs/rve_experiments.md: at 0.16 the locked-in packing stress
 // breaks interfaces when the walls go). Materials as the examples build them: the shipped
 // calibration (data/parameters) with sigma_0 = 1 MPa installed before bonding.
+#include "test_out.hpp"
 #include "crackle/experiment/transverse_test.hpp"
 #include "crackle/specimen/rve.hpp"
 
@@ -272,10 +273,7 @@ TEST_CASE("rve compression: the adaptive rate runs fast while nothing is broken 
 
 TEST_CASE("rve compression: stopped with a checkpoint and resumed, the run ends as one never stopped") {
     namespace fs = std::filesystem;
-    const char* base = std::getenv("CRACKLE_TEST_OUT");
-    const auto dir = fs::path(base ? base : "test_out") / "rve_checkpoint";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    const auto dir = test::fresh_test_dir("rve_checkpoint");
     const auto& ref = compression1();
     volatile std::sig_atomic_t stop = 0;
     int maps = 0;

@@ -18,6 +18,7 @@
 // load test's every `every` steps (experiment/start_state.hpp); a resumed run ends as one never
 // stopped. A stop request ends the run with `interrupted` and no strength.
 #include "crackle/experiment/biaxial_loadings.hpp"
+#include "crackle/experiment/crack_band.hpp"
 #include "crackle/experiment/biaxial_options.hpp"
 #include "crackle/experiment/start_state.hpp"
 #include "crackle/protocol/loading/edges.hpp"
@@ -279,12 +280,7 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     const std::span<const PairEvent<2>> mine(ev.data() + event0, ev.size() - event0);
     r.at_peak = count_damage<M>(mine, r.peak_step);
     r.at_end = count_damage<M>(mine);
-    std::vector<Vec<2>> cracks;
-    for (const auto& e : mine) {
-        const int k = mark_kind(classify<M>(e));
-        if (k == io::DamageMark::matrix_crack || k == io::DamageMark::debonding || k == io::DamageMark::fibre_break)
-            cracks.push_back(e.position);
-    }
+    const auto cracks = crack_positions<M>(mine);
     r.band_events = cracks.size();
     if (cracks.size() >= 3)
         r.band = measure::crack_angle(cracks, {}, {.band_width = opt.band_width > 0.0 ? opt.band_width : 2.0 * mean_radius});

@@ -34,6 +34,7 @@
 // numbers as one never stopped. A stop request ends the run with `interrupted` and no metrics.
 #include "crackle/damage.hpp"
 #include "crackle/experiment/biaxial_loadings.hpp"
+#include "crackle/experiment/crack_band.hpp"
 #include "crackle/experiment/curve_metrics.hpp"
 #include "crackle/experiment/damage_hold.hpp"
 #include "crackle/experiment/damage_columns.hpp"
@@ -41,7 +42,6 @@
 #include "crackle/experiment/start_state.hpp"
 #include "crackle/experiment/wall_release.hpp"
 #include "crackle/experiment/strain_triggers.hpp"
-#include "crackle/measure/crack_angle.hpp"
 #include "crackle/protocol/load_test.hpp"
 #include "crackle/protocol/loading/edges.hpp"
 #include "crackle/protocol/loading/platens.hpp"
@@ -96,12 +96,6 @@ struct TransverseTest {
     typename StrainTriggers<M>::Restored on_frame_restored{};  // resume: each frame the run had written
 };
 
-struct CrackBand {
-    measure::CrackAngleResult band;  // angle_deg from +x
-    double inclination_deg = std::numeric_limits<double>::quiet_NaN();  // see the header
-    std::size_t events = 0;
-};
-
 struct TransverseResult {
     TransverseKind kind = TransverseKind::compression;
     protocol::RecordTable records;
@@ -154,24 +148,6 @@ inline void validate(const auto& o) {
     protocol::validate(o.window, "transverse test");
 }
 
-template <class M>
-CrackBand crack_band(const M& model, std::size_t first, std::int64_t up_to, const measure::CrackAngleOptions& o,
-                     bool compression) {
-    std::vector<Vec<2>> pts;
-    const auto& ev = model.events().events();
-    for (std::size_t k = first; k < ev.size(); ++k) {
-        if (ev[k].step > up_to) continue;
-        const int kind = mark_kind(classify<M>(ev[k]));
-        if (kind == io::DamageMark::matrix_crack || kind == io::DamageMark::debonding || kind == io::DamageMark::fibre_break)
-            pts.push_back(ev[k].position);
-    }
-    CrackBand b;
-    b.events = pts.size();
-    if (pts.size() < 3) return b;
-    b.band = measure::crack_angle(pts, {}, o);
-    b.inclination_deg = compression ? std::min(b.band.angle_deg, 180.0 - b.band.angle_deg) : b.band.angle_deg;
-    return b;
-}
 }  // namespace detail
 
 template <class M>
@@ -332,8 +308,8 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     r.at_end = count_damage<M>(mine);
     measure::CrackAngleOptions co;
     co.band_width = opt.band_width > 0.0 ? opt.band_width : 2.0 * mean_radius;
-    r.band_at_peak = detail::crack_band(model, damage.first_event(), r.peak_step, co, comp);
-    r.band_at_end = detail::crack_band(model, damage.first_event(), all_steps, co, comp);
+    r.band_at_peak = crack_band<M>(mine, r.peak_step, co, comp);
+    r.band_at_end = crack_band<M>(mine, all_steps, co, comp);
     r.maps = maps.triggers();
     r.first_event = damage.first_event();
     if (rate) r.rate_switch = rate->state();
