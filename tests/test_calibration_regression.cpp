@@ -15,6 +15,7 @@
 #include "crackle/protocol/calibration_report.hpp"
 
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -65,9 +66,7 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
     CHECK(r.material.density == 1200.0);
     CHECK(r.warnings.empty());
 
-    const char* env = std::getenv("CRACKLE_TEST_OUT");
-    const std::filesystem::path dir = std::filesystem::path(env ? env : "test_out") / "calibration_regression";
-    std::filesystem::create_directories(dir);
+    const auto dir = test::test_dir("calibration_regression");
     protocol::write_table3(r, dir, "matrix");
     protocol::write_parameters(r, dir / "parameters.json");
     protocol::write_summary(r, dir / "summary.json");

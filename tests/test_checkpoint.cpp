@@ -9,6 +9,7 @@
 #include "crackle/protocol/loading/platens.hpp"
 
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 
 #include <csignal>
 #include <cstdlib>
@@ -27,13 +28,7 @@ namespace {
 using M = test::BondedContactModel<damping::Local>;
 constexpr double radius = 0.25e-6, rho = 2500.0, kn = 4e9, ks = 0.8e9;
 
-fs::path scratch(const std::string& name) {
-    const char* base = std::getenv("CRACKLE_TEST_OUT");
-    auto d = fs::path(base ? base : "test_out") / "checkpoint" / name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+fs::path scratch(const std::string& name) { return test::fresh_test_dir("checkpoint/" + name); }
 
 // A small bonded lattice with contacts, compressed far enough that bonds break: every part of
 // the state (contacts made and dropped, removed bonds, events, walls) is exercised.

@@ -4,6 +4,7 @@
 #include "crackle/specimen/rve.hpp"
 
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -17,12 +18,7 @@ namespace {
 
 constexpr double r = 0.25e-6;  // m
 
-fs::path out_dir() {
-    const char* env = std::getenv("CRACKLE_TEST_OUT");
-    fs::path dir = (env && *env ? fs::path(env) : fs::temp_directory_path() / "crackle_test") / "damage";
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path out_dir() { return test::test_dir("damage"); }
 
 // Two touching particles of phases a and b in the RVE composition, joined by `Law`, both held
 // (fix_all: their velocities are prescribed). Particle 1 is then moved along `dir` at 1 m/s

@@ -3,6 +3,7 @@
 #include "crackle/specimen/fibre_layout.hpp"
 
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -291,9 +292,7 @@ TEST_CASE("the relaxation's iteration limit is exact and throws IterationLimitEr
 
 TEST_CASE("write_fibres_csv writes one exact row per fibre") {
     namespace fs = std::filesystem;
-    const char* env = std::getenv("CRACKLE_TEST_OUT");
-    const fs::path dir = env ? fs::path(env) : fs::temp_directory_path();
-    fs::create_directories(dir);
+    const fs::path dir = crackle::test::test_dir("fibre_layout");
     const fs::path path = dir / "fibre_layout_seed1.csv";
     const FibreLayout l = generate_fibre_layout(FibreLayoutSpec{});
     write_fibres_csv(l, path.string());

@@ -1,5 +1,6 @@
 // Output writers: CSV, JSON summary, run folders, VTK frames, SVG pictures and plots, PNG, progress lines.
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 
 #include "crackle/io/csv.hpp"
 #include "crackle/io/json.hpp"
@@ -33,12 +34,7 @@ using namespace crackle::io;
 
 namespace {
 
-fs::path out_dir() {
-    const char* env = std::getenv("CRACKLE_TEST_OUT");
-    fs::path dir = env && *env ? fs::path(env) : fs::temp_directory_path() / "crackle_test";
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path out_dir() { return test::test_dir("io"); }
 
 std::vector<std::string> split(const std::string& s, char sep) {
     std::vector<std::string> parts;

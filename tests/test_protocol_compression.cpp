@@ -9,6 +9,7 @@
 #include "crackle/protocol/uniaxial_compression.hpp"
 
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -25,13 +26,7 @@ double max_abs(const measure::Tensor<D>& m) {
     return m.cwiseAbs().maxCoeff();
 }
 
-std::filesystem::path test_out(const std::string& name) {
-    const char* env = std::getenv("CRACKLE_TEST_OUT");
-    std::filesystem::path dir = env ? env : "test_out";
-    dir /= name;
-    std::filesystem::create_directories(dir);
-    return dir;
-}
+std::filesystem::path test_out(const std::string& name) { return test::test_dir(name); }
 
 using LatticeModel = test::BondModel<damping::Local>;
 

@@ -7,6 +7,7 @@
 #include "crackle/protocol/direct_shear.hpp"
 
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -37,13 +38,7 @@ protocol::DirectShearOptions quiet() {
     return o;
 }
 
-std::filesystem::path test_out(const std::string& name) {
-    const char* env = std::getenv("CRACKLE_TEST_OUT");
-    std::filesystem::path dir = env ? env : "test_out";
-    dir /= name;
-    std::filesystem::create_directories(dir);
-    return dir;
-}
+std::filesystem::path test_out(const std::string& name) { return test::test_dir(name); }
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #include "crackle/specimen/rve.hpp"
 
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 
 #include <bit>
 #include <cstdint>
@@ -17,12 +18,7 @@ using namespace crackle::specimen;
 
 namespace {
 
-fs::path out_dir() {
-    const char* env = std::getenv("CRACKLE_TEST_OUT");
-    fs::path dir = (env && *env ? fs::path(env) : fs::temp_directory_path() / "crackle_test") / "specimen_io";
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path out_dir() { return test::test_dir("specimen_io"); }
 
 bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 

@@ -4,6 +4,7 @@
 #include "crackle/sweep/sweep.hpp"
 
 #include <doctest/doctest.h>
+#include "test_out.hpp"
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
@@ -19,13 +20,7 @@ using namespace crackle::sweep;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-    const char* env = std::getenv("CRACKLE_TEST_OUT");
-    fs::path dir = (env && *env ? fs::path(env) : fs::temp_directory_path() / "crackle_test") / "sweep" / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
+fs::path fresh_dir(const std::string& name) { return test::fresh_test_dir("sweep/" + name); }
 
 std::string slurp(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
