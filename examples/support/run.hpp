@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -29,10 +30,20 @@ namespace examples {
 // user chose a policy, the program sets OMP_WAIT_POLICY=passive and re-executes itself once,
 // before any thread exists; the variable it sets is also the guard against a second exec.
 // Returns only when no re-exec was needed or it failed (the run then goes on as it is).
-inline void ensure_passive_wait_policy(char** argv) {
+// The process's own command line (/proc/self/cmdline) is what gets re-executed, not the argv
+// run_main was given: a sweep case parses a rebuilt argv without the hidden case flag (and
+// without the null entry execv needs), and re-executing that would start the driver instead.
+inline void ensure_passive_wait_policy() {
     if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
+    std::ifstream in("/proc/self/cmdline", std::ios::binary);
+    std::vector<std::string> words;
+    for (std::string w; std::getline(in, w, '\0');) words.push_back(w);
+    if (words.empty()) return;
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
     if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
-    execv("/proc/self/exe", argv);
+    execv("/proc/self/exe", argv.data());
 }
 
 // Thrown when a run finished its loop but not its job (no elastic window, target missed, ...).
@@ -45,7 +56,7 @@ public:
 // "<program>: error: ..." or "<program>: failed: ..." on stderr.
 template <class Fn>
 int run_main(int argc, char** argv, CLI::App& app, Fn&& run) {
-    ensure_passive_wait_policy(argv);
+    ensure_passive_wait_policy();
     const std::string name = app.get_name().empty() ? "example" : app.get_name();
     try {
         const auto args = arguments_to_parse(argc, argv, app);  // --resume DIR: the run's own options

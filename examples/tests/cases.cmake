@@ -179,6 +179,10 @@ if(TARGET biaxial_envelope)
                        ARGS --sigma0 inf --out %WORK%/out)
   crackle_example_test(envelope_parameters_unfinished biaxial_envelope EXIT 1 EXPECT "not a finished run"
                        "%WORK%/unfinished" SETUP unfinished_run ARGS --parameters %WORK%/unfinished --out %WORK%/out)
+  # A case run by hand (the sweep's hidden flag) parses as a case: the passive-wait re-exec keeps
+  # the flag (it once re-executed the rebuilt argv, which started the driver on the case's options).
+  crackle_example_test(envelope_case_by_hand biaxial_envelope EXIT 1 EXPECT "unknown biaxial path 'sideways'" NO_ROW
+                       ARGS --crackle-sweep-case --id s1_C9 --path sideways --out %WORK%/case)
   # One envelope case (15 um RVE #1, path B: servo-held compression to 20 MPa, then shear), as
   # the sweep runs it, killed in flight and run again: it resumes from its folder's checkpoints.
   add_test(NAME example_envelope_case_resume

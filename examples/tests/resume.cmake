@@ -10,7 +10,9 @@
 # resumes from the checkpoints in its folder), not with --resume; no RUNNING marker then.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK}/reference ${WORK}/killed)  # a sweep's case writes into a folder made for it
-set(ENV{OMP_WAIT_POLICY} passive)  # no re-exec (examples/support/run.hpp): a case's argv is rebuilt
+# As a user runs it: no wait policy set, so the program re-executes itself once (examples/support/run.hpp).
+unset(ENV{OMP_WAIT_POLICY})
+unset(ENV{GOMP_SPINCOUNT})
 separate_arguments(args UNIX_COMMAND "${ARGS}")
 if(NOT KILL_WHEN)
   set(KILL_WHEN checkpoint.bin)
