@@ -74,6 +74,10 @@ TEST_CASE("biaxial: uniaxial points on their axes, paths A and B hold their prel
     CHECK(a.peak.tau23 < 1.1 * tau);
     CHECK(a.peak.sigma22 > 0.2 * c1.strength);
     CHECK(a.peak.sigma22 < 1.5 * c1.strength);
+    // The shear stage's step estimate (to its 8 % strain cap) is at the drive's full speed, not at
+    // the soft start's first v / ramp: that one was ramp x larger and refused slow large RVEs.
+    const double full_speed_estimate = 0.08 / (a.strain_rate * a.dt);
+    CHECK(static_cast<double>(a.stages.front().estimated_steps) == doctest::Approx(full_speed_estimate).epsilon(1e-3));
 
     // Path B: the servo holds sigma22 within 5 % while the edges shear to failure.
     const double sigma = 0.4 * c3.strength;

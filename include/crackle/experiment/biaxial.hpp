@@ -186,7 +186,12 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     std::vector<protocol::Stage<M>> stages;
     if (opt.path == path_a) {
         protocol::StopRule to_tau{.target_strain = detail::default_max_strain(shear), .target_stress = opt.target};
-        stages.push_back({"shear", edges.shear_monitor(), to_tau, [&](M&) { edges.drive_shear(v); }});
+        // Estimated at the drive's full speed: the edges' own estimate reads their speed when
+        // the stage begins, which the soft start has just set to v / ramp (at 63 um and 3.33e-5
+        // per transit that refused the stage as needing 1e10 steps, and paced its records ramp x too sparse).
+        protocol::Monitor shear_monitor = edges.shear_monitor();
+        shear_monitor.steps_to = [steps_per_strain](double target, double) { return target * steps_per_strain; };
+        stages.push_back({"shear", shear_monitor, to_tau, [&](M&) { edges.drive_shear(v); }});
     }
     if (opt.path == path_b) {
         protocol::StopRule to_sigma{.target_stress = opt.target,
