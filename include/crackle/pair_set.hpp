@@ -10,12 +10,17 @@
 //
 // For the threaded step each pair also has a private result slot, and a private CSR
 // index lists, per particle, the pairs it belongs to in ascending order.
+//
+// layout_version() names the current list of pairs (which pair has which index): it changes
+// whenever pairs are added, compacted, cleared or restored, never when one is marked removed,
+// so anything that holds pair indices (engine/pair_links.hpp) knows when they are stale.
 #include "crackle/core/error.hpp"
 #include "crackle/law/concepts.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -49,7 +54,7 @@ public:
         state.push_back(s);
         removed.push_back(0);
         created_distance_.push_back(distance);
-        csr_valid_ = false;
+        layout_changed();
     }
 
     void mark_removed(std::size_t k) {
@@ -76,7 +81,7 @@ public:
         removed.clear();
         created_distance_.clear();
         removed_count_ = 0;
-        csr_valid_ = false;
+        layout_changed();
     }
 
     // Drop removed pairs, keeping the order of the rest.
@@ -104,7 +109,7 @@ public:
         removed.resize(w);
         created_distance_.resize(w);
         removed_count_ = 0;
-        csr_valid_ = false;
+        layout_changed();
     }
 
     // Pairs, params, state and removed flags, for checkpoints; the law's material is not
@@ -122,7 +127,13 @@ public:
         if (second.size() != n || params.size() != n || state.size() != n || removed.size() != n ||
             created_distance_.size() != n || removed_count_ > n)
             throw InvalidArgument(fmt::format("pair set of {}: fields of different lengths in the checkpoint", Law::name));
-        csr_valid_ = false;
+        layout_changed();
+    }
+
+    // Unique among all pair sets of the process (a fresh number after each layout change).
+    std::uint64_t layout_version() const {
+        if (version_ == 0) version_ = next_version_.fetch_add(1, std::memory_order_relaxed) + 1;
+        return version_;
     }
 
     // ---- threaded step: result slots and the per-particle gather ------------------------
@@ -190,6 +201,13 @@ private:
     std::vector<std::uint32_t> csr_offset_;
     std::vector<std::uint32_t> csr_entry_;
     bool csr_valid_ = false;
+    mutable std::uint64_t version_ = 0;  // 0: changed since last asked
+    static inline std::atomic<std::uint64_t> next_version_{0};
+
+    void layout_changed() {
+        csr_valid_ = false;
+        version_ = 0;
+    }
 };
 
 }  // namespace crackle

@@ -5,9 +5,13 @@
 //   - scatter_pair_forces: one thread computes each pair and adds it to both particles;
 //   - compute_pair_slots + gather_pair_forces: threads compute into per-pair slots, then each
 //     particle sums its own pairs in that same order.
-// A law that rests when apart (law::rests_when_apart_v) is not called for a pair with gap >= 0:
-// its state is reset here, as the law would, and its zero force is not added (adding +-0 to a
-// sum that starts at +0 never changes it), so results are the same bits as calling it.
+// A law that rests when apart (law::rests_when_apart_v) is not called for a pair with gap >= 0,
+// nor an inert one (law::is_inert: a contact with zero springs): its state is reset here, as
+// the law would, and its zero force is not added (adding +-0 to a sum that starts at +0 never
+// changes it), so results are the same bits as calling it.
+// With links (engine/pair_links.hpp) a pair of one law is computed in another law's pass, its
+// result added to that pair's before the scatter: the accumulation order changes, not the laws'
+// results; both loops do it alike, so results stay bit-identical for any thread count.
 // The threaded pair contain orphaned `omp for` loops: inside a parallel region they share the
 // work; called outside one they run serially.
 #include "crackle/core/error.hpp"
@@ -36,12 +40,66 @@ template <class OnOutcome>
     on_outcome(k, o);
 }
 
+// What a pair loop does beside its own law: nothing by default; engine/pair_links.hpp's hooks
+// skip pairs that another law's pass computes (skips(k)) and add a linked partner's result,
+// from the same geometry, to a pair's own (add_partner(k, g, r)).
+struct NoLinks {
+    static constexpr bool skips_pairs = false;
+    static constexpr bool adds_partners = false;
+    bool skips(std::size_t) const { return false; }
+    template <int D>
+    void add_partner(std::size_t, const PairGeometry<D>&, PairResult<D>&) const {}
+};
+
+// Whether a pair of Law with these Params and this gap is left out: a law that rests when
+// apart, apart, or one that is inert (law/concepts.hpp). Its State is reset, as compute() would.
+template <class Law>
+[[gnu::always_inline]] inline bool rests(const typename Law::Params& p, typename Law::State& s, double gap) {
+    bool idle = law::is_inert<Law>(p);
+    if constexpr (law::rests_when_apart_v<Law>) idle = idle || gap >= 0.0;
+    if (idle) s = typename Law::State{};
+    return idle;
+}
+
+// Adds the result of a law that cannot break to r (a linked partner's, in its partner's pass).
+template <class Law, int D>
+[[gnu::always_inline]] inline void add_law_result(const Law& law, const typename Law::Params& p,
+                                                  typename Law::State& s, const PairGeometry<D>& g, PairResult<D>& r) {
+    static_assert(!law::can_break_v<Law>, "a partner's outcome would have no pass of its own to report it");
+    if (rests<Law>(p, s, g.gap)) return;
+    const auto q = law.template compute<D>(g, p, s);
+    r.force_on_j += q.force_on_j;
+    r.moment_on_i += q.moment_on_i;
+    r.moment_on_j += q.moment_on_j;
+}
+
+// Live pair k (i, j) of a loop: false where nothing acts (skipped, or resting); otherwise its
+// geometry and result, the partner's added. One body for the serial and the threaded loop, so
+// both compute the same bits.
+template <class Law, int D, bool R, class Links>
+[[gnu::always_inline]] inline bool pair_result(const Law& law, const typename Law::Params& p, typename Law::State& s,
+                                               std::uint32_t i, std::uint32_t j, std::size_t k,
+                                               const Kinematics<D, R>& kin, double dt, const Links& links,
+                                               PairGeometry<D>& g, PairResult<D>& r) {
+    if constexpr (Links::skips_pairs)
+        if (links.skips(k)) return false;
+    const auto sep = kin.separation(i, j);
+    const bool idle = rests<Law>(p, s, sep.gap);
+    if constexpr (!Links::adds_partners)
+        if (idle) return false;
+    g = kin.geometry(i, j, dt, sep);
+    if (idle) r = PairResult<D>{};
+    else r = law.template compute<D>(g, p, s);
+    if constexpr (Links::adds_partners) links.add_partner(k, g, r);
+    return true;
+}
+
 // Compute every live pair and add its forces (and torques) to f and t as it goes.
 // on_outcome(k, outcome) is called for each pair whose outcome is not `none`, before
 // its force is added (a breaking pair still acts in the step it breaks).
-template <class Law, int D, bool R, class OnOutcome>
+template <class Law, int D, bool R, class OnOutcome, class Links = NoLinks>
 void scatter_pair_forces(PairSet<Law, D>& set, const Kinematics<D, R>& kin, double dt, Vec<D>* __restrict f,
-                         Spin<D>* __restrict torque, OnOutcome&& on_outcome) {
+                         Spin<D>* __restrict torque, OnOutcome&& on_outcome, const Links& links = {}) {
     const Law& law = set.law;
     const std::uint32_t* __restrict first = set.first.data();
     const std::uint32_t* __restrict second = set.second.data();
@@ -52,15 +110,9 @@ void scatter_pair_forces(PairSet<Law, D>& set, const Kinematics<D, R>& kin, doub
     for (std::size_t k = 0; k < n; ++k) {
         if (removed[k]) continue;
         const auto i = first[k], j = second[k];
-        const auto sep = kin.separation(i, j);
-        if constexpr (law::rests_when_apart_v<Law>) {
-            if (sep.gap >= 0.0) {
-                state[k] = typename Law::State{};
-                continue;
-            }
-        }
-        const auto g = kin.geometry(i, j, dt, sep);
-        const auto r = law.template compute<D>(g, params[k], state[k]);
+        PairGeometry<D> g;
+        PairResult<D> r;
+        if (!pair_result(law, params[k], state[k], i, j, k, kin, dt, links, g, r)) continue;
         if constexpr (law::can_break_v<Law>) {
             if (r.outcome != PairOutcome::none) [[unlikely]]
                 handle_outcome(on_outcome, k, r.outcome);
@@ -76,33 +128,26 @@ void scatter_pair_forces(PairSet<Law, D>& set, const Kinematics<D, R>& kin, doub
     }
 }
 
-// Compute every pair into its result slot (a removed pair's slot is zero). Outcomes are
-// appended to `outcomes` (this thread's list) in pair order. Call set.prepare_slots()
+// Compute every pair into its result slot (a removed or skipped pair's slot is zero). Outcomes
+// are appended to `outcomes` (this thread's list) in pair order. Call set.prepare_slots()
 // before, outside the parallel region. No barrier at the end (nowait): the caller's
 // barrier comes before the gather.
-template <class Law, int D, bool R>
+template <class Law, int D, bool R, class Links = NoLinks>
 void compute_pair_slots(PairSet<Law, D>& set, const Kinematics<D, R>& kin, double dt,
-                        std::vector<PendingOutcome>& outcomes, std::uint8_t law_index) {
+                        std::vector<PendingOutcome>& outcomes, std::uint8_t law_index, const Links& links = {}) {
     const auto n = static_cast<std::int64_t>(set.size());
 #ifdef _OPENMP
 #pragma omp for schedule(static) nowait
 #endif
     for (std::int64_t kk = 0; kk < n; ++kk) {
         const auto k = static_cast<std::size_t>(kk);
-        if (set.removed[k]) {
+        PairGeometry<D> g;
+        PairResult<D> r;
+        if (set.removed[k] ||
+            !pair_result(set.law, set.params[k], set.state[k], set.first[k], set.second[k], k, kin, dt, links, g, r)) {
             set.store(k, Vec<D>::Zero(), zero_spin<D>(), zero_spin<D>());
             continue;
         }
-        const auto sep = kin.separation(set.first[k], set.second[k]);
-        if constexpr (law::rests_when_apart_v<Law>) {
-            if (sep.gap >= 0.0) {
-                set.state[k] = typename Law::State{};
-                set.store(k, Vec<D>::Zero(), zero_spin<D>(), zero_spin<D>());
-                continue;
-            }
-        }
-        const auto g = kin.geometry(set.first[k], set.second[k], dt, sep);
-        const auto r = set.law.template compute<D>(g, set.params[k], set.state[k]);
         Spin<D> ti = zero_spin<D>(), tj = zero_spin<D>();
         if constexpr (R) pair_torques(g, r, ti, tj);
         set.store(k, r.force_on_j, ti, tj);
@@ -125,12 +170,20 @@ PairResult<D> evaluate_pair(const PairSet<Law, D>& set, const Kinematics<D, R>& 
     return r;
 }
 
-// compute_pair_slots for every law of the composition, in its order (law index = position).
+// compute_pair_slots for every law of the composition, in its order (law index = position);
+// links(index constant) gives each law's hook (NoLinks{} where none).
+template <class... Sets, class Kin, class LinksOf>
+void compute_all_pair_slots(std::tuple<Sets...>& sets, const Kin& kin, double dt, std::vector<PendingOutcome>& out,
+                            LinksOf&& links) {
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+        (compute_pair_slots(std::get<I>(sets), kin, dt, out, static_cast<std::uint8_t>(I),
+                            links(std::integral_constant<std::size_t, I>{})),
+         ...);
+    }(std::index_sequence_for<Sets...>{});
+}
 template <class... Sets, class Kin>
 void compute_all_pair_slots(std::tuple<Sets...>& sets, const Kin& kin, double dt, std::vector<PendingOutcome>& out) {
-    [&]<std::size_t... I>(std::index_sequence<I...>) {
-        (compute_pair_slots(std::get<I>(sets), kin, dt, out, static_cast<std::uint8_t>(I)), ...);
-    }(std::index_sequence_for<Sets...>{});
+    compute_all_pair_slots(sets, kin, dt, out, [](auto) { return NoLinks{}; });
 }
 
 // Each particle's force (and torque) = the sum of its pairs' slots, sets in the order given.

@@ -7,6 +7,10 @@
 // (compute() on a pair with gap >= 0 returns a zero result and sets State to State{}, as a
 // contact law without cohesion does: the engine then skips such a pair after its gap alone);
 // read them through law::produces_torque_v<L>, law::can_break_v<L>, law::rests_when_apart_v<L>.
+// One optional function: `static bool is_inert(const Params&)`, true for Params with which
+// compute() gives a zero force and no moments (+-0) whatever the geometry and State, and turns
+// State{} into State{} (a contact with zero springs): the engine then skips such a pair and
+// sets its State to State{}. Read it through law::is_inert<L>(params) (false if not declared).
 #include "crackle/law/pair_types.hpp"
 
 #include <concepts>
@@ -29,6 +33,15 @@ inline constexpr bool rests_when_apart_v = false;
 template <class L>
     requires requires { { L::rests_when_apart } -> std::convertible_to<bool>; }
 inline constexpr bool rests_when_apart_v<L> = L::rests_when_apart;
+template <class L>
+inline constexpr bool declares_inert_v = requires(const typename L::Params& p) {
+    { L::is_inert(p) } -> std::convertible_to<bool>;
+};
+template <class L>
+bool is_inert(const typename L::Params& p) {
+    if constexpr (declares_inert_v<L>) return L::is_inert(p);
+    else return false;
+}
 }  // namespace law
 
 template <class L, int D>

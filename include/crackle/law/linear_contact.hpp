@@ -107,6 +107,11 @@ struct LinearContact {
         return r;
     }
 
+    // Zero springs (Params{}, or materials with kn = ks = 0): the normal force is +0 and the
+    // shear force is clipped to friction x 0 (friction is finite), so nothing acts whatever the
+    // State; from State{} compute() returns State{} (law/concepts.hpp: the engine skips it).
+    static bool is_inert(const Params& p) { return p.kn == 0.0 && p.ks == 0.0; }
+
     PairStiffness stiffness(const Params& p, const State&) const { return {p.kn, p.ks, 0.0}; }
 
     // Energy in the springs now; zero for a separated pair (its state is reset).
