@@ -2,6 +2,7 @@
 //  - a law that rests when apart (law::rests_when_apart_v) is skipped after its gap alone;
 //  - SofteningInterface skips hypot/atan2 when the pair carries no tension but some shear.
 // Each is checked against the plain computation: every pair through kin.geometry + law.compute.
+#include "crackle/engine/pair_links.hpp"
 #include "crackle/law/softening_interface.hpp"
 #include "test_support.hpp"
 
@@ -161,4 +162,245 @@ TEST_CASE("fast paths: SofteningInterface in compression with shear: the strengt
         }
     }
     CHECK(checked >= 6);
+}
+
+// ---- One pass for a bonded pair's bond and contact (engine/pair_links.hpp) ----------------
+// The RVE's composition on a jiggled, stretched hex lattice: parallel bonds and interface
+// pairs (every particle i % 5 == 0 is interface-bonded) that break as it goes, the contacts
+// of touching pairs beside them. The plain computation: a contact that a live bond pair of
+// the same (i, j) holds is computed in that bond's pass, from its geometry, its result added
+// to the bond's before one scatter; every other contact in the contact pass; every law called.
+
+namespace {
+
+using Three = Model<Dim<2>, storage::SoA, neighbour::CellList,
+                    Laws<law::LinearContact, law::ParallelBond, law::SofteningInterface>,
+                    integrate::Leapfrog<damping::None>>;
+using ContactSet = PairSet<law::LinearContact, 2>;
+
+Three stretched_lattice(law::ContactMode mode) {
+    const double r = 1e-3;
+    const auto lat = specimen::make_hex_lattice({10, 10, r, 2500.0, 0});
+    law::LinearContact lc(law::ContactMaterial{2e8, 8e7, 0.5});
+    lc.set_contact_mode(0, 0, mode);
+    law::BondMaterial bm;
+    bm.normal_stiffness = 1e8;
+    bm.stiffness_ratio = 2.5;
+    bm.tensile_strength = 1.5e5;
+    bm.shear_strength = 2e5;
+    law::InterfaceMaterial im;
+    im.effective_modulus = 1e8;
+    im.tensile_strength = 1e5;
+    im.shear_strength = 1e5;
+    Three m(lc, law::ParallelBond(bm), law::SofteningInterface(im));
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (const auto& x : lat.positions) {
+        ParticleSpec<2> s;
+        s.position = x + 0.003 * r * Vec<2>(u(rng), u(rng));
+        s.radius = r;
+        s.density = 2500.0;
+        s.velocity = {60.0 * (x.x() - 0.01) + 0.02 * u(rng), 0.02 * u(rng)};
+        m.add_particle(s);
+    }
+    for (std::size_t i = 0; i < m.size(); ++i) m.particles().spin[i] = 20.0 * u(rng);
+    for (const auto& [i, j] : lat.neighbours) {
+        if (i % 5 == 0 || j % 5 == 0) m.bond<law::SofteningInterface>(i, j);
+        else m.bond<law::ParallelBond>(i, j);
+    }
+    m.use_critical_fraction(0.5);
+    return m;
+}
+
+struct Loads {
+    std::vector<Vec<2>> f;
+    std::vector<double> t;
+};
+
+template <class Law>
+void add_plain(const Law& law, const typename Law::Params& p, typename Law::State& s, const PairGeometry<2>& g,
+               PairResult<2>& r) {
+    const auto q = law.template compute<2>(g, p, s);
+    r.force_on_j += q.force_on_j;
+    r.moment_on_i += q.moment_on_i;
+    r.moment_on_j += q.moment_on_j;
+    if (q.outcome != PairOutcome::none) r.outcome = q.outcome;
+}
+
+void scatter(Loads& l, std::uint32_t i, std::uint32_t j, const PairGeometry<2>& g, const PairResult<2>& r) {
+    Spin<2> ti, tj;
+    pair_torques(g, r, ti, tj);
+    l.f[i] += -r.force_on_j, l.f[j] += r.force_on_j;
+    l.t[i] += ti, l.t[j] += tj;
+}
+
+// The plain fused computation on copies of the states (`contact_states` comes back advanced).
+Loads plain_fused(Three& m, std::vector<law::LinearContact::State>& contact_states) {
+    const auto kin = m.kinematics();
+    const double dt = m.dt();
+    Loads l{std::vector<Vec<2>>(m.size(), Vec<2>::Zero()), std::vector<double>(m.size(), 0.0)};
+    const auto& c = m.pair_set<law::LinearContact>();
+    contact_states = c.state;
+    auto held = [&](std::uint32_t i, std::uint32_t j) {
+        return m.pair_set<law::ParallelBond>().find(i, j) || m.pair_set<law::SofteningInterface>().find(i, j);
+    };
+    for (std::size_t k = 0; k < c.size(); ++k) {
+        if (c.removed[k] || held(c.first[k], c.second[k])) continue;
+        const auto g = kin.geometry(c.first[k], c.second[k], dt);
+        PairResult<2> r;
+        add_plain(c.law, c.params[k], contact_states[k], g, r);
+        scatter(l, c.first[k], c.second[k], g, r);
+    }
+    auto bonds = [&](const auto& set) {
+        auto states = set.state;
+        for (std::size_t k = 0; k < set.size(); ++k) {
+            if (set.removed[k]) continue;
+            const auto i = set.first[k], j = set.second[k];
+            const auto g = kin.geometry(i, j, dt);
+            PairResult<2> r = set.law.template compute<2>(g, set.params[k], states[k]);
+            for (std::size_t q = 0; q < c.size(); ++q)
+                if (c.first[q] == i && c.second[q] == j) add_plain(c.law, c.params[q], contact_states[q], g, r);
+            scatter(l, i, j, g, r);
+        }
+    };
+    bonds(m.pair_set<law::ParallelBond>());
+    bonds(m.pair_set<law::SofteningInterface>());
+    return l;
+}
+
+// The engine's loops on copies of the sets: serial (threaded = false) or slots + gather.
+template <bool Linked>
+Loads engine_loops(Three& m, bool threaded, std::vector<law::LinearContact::State>& contact_states) {
+    auto c = m.pair_set<law::LinearContact>();
+    auto b = m.pair_set<law::ParallelBond>();
+    auto s = m.pair_set<law::SofteningInterface>();
+    PairLinks<2, law::LinearContact, law::ParallelBond, law::SofteningInterface> links;
+    links.refresh(c, b, s);
+    auto hook = [&]<std::size_t I>(std::integral_constant<std::size_t, I>) {
+        if constexpr (Linked) return links.hook<I>(c, b, s);
+        else return NoLinks{};
+    };
+    const auto kin = m.kinematics();
+    const double dt = m.dt();
+    const std::size_t n = m.size();
+    Loads l{std::vector<Vec<2>>(n, Vec<2>::Zero()), std::vector<double>(n, 0.0)};
+    auto none = [](std::size_t, PairOutcome) {};
+    if (!threaded) {
+        scatter_pair_forces(c, kin, dt, l.f.data(), l.t.data(), none, hook(std::integral_constant<std::size_t, 0>{}));
+        scatter_pair_forces(b, kin, dt, l.f.data(), l.t.data(), none, hook(std::integral_constant<std::size_t, 1>{}));
+        scatter_pair_forces(s, kin, dt, l.f.data(), l.t.data(), none, hook(std::integral_constant<std::size_t, 2>{}));
+    } else {
+        c.prepare_slots(n), b.prepare_slots(n), s.prepare_slots(n);
+        auto sets = std::tie(c, b, s);
+        std::vector<PendingOutcome> out;
+        compute_pair_slots(c, kin, dt, out, 0, hook(std::integral_constant<std::size_t, 0>{}));
+        compute_pair_slots(b, kin, dt, out, 1, hook(std::integral_constant<std::size_t, 1>{}));
+        compute_pair_slots(s, kin, dt, out, 2, hook(std::integral_constant<std::size_t, 2>{}));
+        gather_pair_forces<true>(n, l.f.data(), l.t.data(), c, b, s);
+        (void)sets;
+    }
+    contact_states = c.state;
+    return l;
+}
+
+bool same_loads(const Loads& a, const Loads& b) {
+    for (std::size_t i = 0; i < a.f.size(); ++i)
+        if (!same_bits(a.f[i].x(), b.f[i].x()) || !same_bits(a.f[i].y(), b.f[i].y()) || !same_bits(a.t[i], b.t[i]))
+            return false;
+    return true;
+}
+
+bool same_contact_states(const std::vector<law::LinearContact::State>& a,
+                         const std::vector<law::LinearContact::State>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t k = 0; k < a.size(); ++k)
+        if (!same_bits(a[k].normal_force, b[k].normal_force) || !same_bits(a[k].shear_force, b[k].shear_force) ||
+            a[k].sliding != b[k].sliding)
+            return false;
+    return true;
+}
+
+// Largest |a - b| over particles, relative to the largest |b|.
+double relative_gap(const Loads& a, const Loads& b) {
+    double d = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < a.f.size(); ++i) {
+        d = std::max(d, (a.f[i] - b.f[i]).norm());
+        scale = std::max(scale, b.f[i].norm());
+    }
+    return d / scale;
+}
+
+}  // namespace
+
+TEST_CASE("fast paths: a bonded pair's contact in its bond's pass: the plain fused computation, bit for bit, "
+          "serial and threaded; the contact takes over when its bond breaks") {
+    for (const auto mode : {law::ContactMode::always, law::ContactMode::unbonded}) {
+        CAPTURE(static_cast<int>(mode));
+        Three m = stretched_lattice(mode);
+        m.set_threads(2);
+        std::size_t fused = 0, taken_over = 0, inert = 0;
+        double unfused_gap = 0.0;
+        const std::size_t linked0 = m.linked_contacts();
+        CHECK(linked0 > 100);
+        for (int step = 0; step < 160; ++step) {
+            CAPTURE(step);
+            if (step == 40) m.pair_set<law::ParallelBond>().mark_removed(7);  // by hand: its contact must take over
+            m.compute_forces();  // rebuilds first where the model is dirty
+            std::vector<law::LinearContact::State> s0, s1, s2, s3;
+            const Loads plain = plain_fused(m, s0);
+            const Loads serial = engine_loops<true>(m, false, s1);
+            const Loads threaded = engine_loops<true>(m, true, s2);
+            REQUIRE(same_loads(plain, serial));
+            REQUIRE(same_loads(plain, threaded));
+            REQUIRE(same_contact_states(s0, s1));
+            REQUIRE(same_contact_states(s0, s2));
+            // The old order (each law in its own pass): the same forces to rounding.
+            const Loads unfused = engine_loops<false>(m, false, s3);
+            REQUIRE(same_contact_states(s0, s3));
+            unfused_gap = std::max(unfused_gap, relative_gap(unfused, plain));
+            // What the scene exercised: touching contacts computed in a bond's pass, contacts
+            // back in their own pass after a break, zero-spring contacts.
+            const auto& c = m.pair_set<law::LinearContact>();
+            const auto& b = m.pair_set<law::ParallelBond>();
+            for (std::size_t k = 0; k < c.size(); ++k) {
+                if (m.geometry(c.first[k], c.second[k]).gap >= 0.0) continue;
+                const auto kb = b.find(c.first[k], c.second[k]);
+                const bool held = kb || m.pair_set<law::SofteningInterface>().find(c.first[k], c.second[k]);
+                fused += held;
+                inert += law::LinearContact::is_inert(c.params[k]);
+                for (std::size_t q = 0; q < b.size(); ++q)
+                    taken_over += b.removed[q] && b.first[q] == c.first[k] && b.second[q] == c.second[k];
+            }
+            m.step();
+        }
+        CHECK(m.events().size() > 10);
+        CHECK(m.linked_contacts() < linked0);
+        CHECK(fused > 1000);
+        CHECK(taken_over > 20);
+        if (mode == law::ContactMode::unbonded) CHECK(inert > 1000);
+        else CHECK(inert == 0);
+        CHECK(unfused_gap < 1e-12);
+        MESSAGE("events ", m.events().size(), ", fused ", fused, ", taken over ", taken_over, ", inert ", inert,
+                ", largest relative force difference against separate passes ", unfused_gap);
+    }
+}
+
+TEST_CASE("fast paths: the fused composition steps to the same bits on 1 and 2 threads, through breaks") {
+    Three a = stretched_lattice(law::ContactMode::always), b = stretched_lattice(law::ContactMode::always);
+    b.set_threads(2);
+    for (int step = 0; step < 300; ++step) {
+        a.step(), b.step();
+        if (step % 50 != 49) continue;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            REQUIRE(same_bits(a.particles().position[i].x(), b.particles().position[i].x()));
+            REQUIRE(same_bits(a.particles().position[i].y(), b.particles().position[i].y()));
+            REQUIRE(same_bits(a.particles().spin[i], b.particles().spin[i]));
+        }
+    }
+    CHECK(a.events().size() > 10);
+    REQUIRE(a.events().size() == b.events().size());
+    for (std::size_t e = 0; e < a.events().size(); ++e) {
+        CHECK(a.events().events()[e].step == b.events().events()[e].step);
+        CHECK(a.events().events()[e].i == b.events().events()[e].i);
+    }
 }

@@ -21,6 +21,7 @@
 #include "crackle/engine/model_state.hpp"
 #include "crackle/engine/outcome_recording.hpp"
 #include "crackle/engine/pair_forces.hpp"
+#include "crackle/engine/pair_links.hpp"
 #include "crackle/engine/rebuild_trigger.hpp"
 #include "crackle/engine/scene_checks.hpp"
 #include "crackle/engine/step_region.hpp"
@@ -200,6 +201,14 @@ public:
     PairResult<D> pair_force(std::size_t k) const { return evaluate_pair(pair_set<Law>(), kinematics(), k); }
     PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j) const { return kinematics().geometry(i, j, dt()); }
     Kinematics kinematics() const { return kinematics_of(particles_); }
+    // Contact pairs computed in their bond's pass (engine/pair_links.hpp), for tests and benches.
+    std::size_t linked_contacts() {
+        prepare();
+        return std::apply([&](auto&... s) {
+            links_.refresh(s...);
+            return links_.linked_count(s...);
+        }, pairs_);
+    }
 
     // Rebuild neighbour and wall lists now (after moving particles by hand, say).
     void rebuild() {
@@ -278,11 +287,18 @@ private:
 
     void scatter_all(double dt) {
         const auto kin = kinematics();
-        auto one = [&](auto& set) {
-            scatter_pair_forces(set, kin, dt, particles_.force.data(), torque_data(particles_),
-                                [&](std::size_t k, PairOutcome o) { on_outcome(set, k, o); });
-        };
-        std::apply([&](auto&... s) { (one(s), ...); }, pairs_);
+        std::apply([&](auto&... s) { links_.refresh(s...); }, pairs_);
+        [&]<std::size_t... I>(std::index_sequence<I...>) {
+            (scatter_pair_forces(std::get<I>(pairs_), kin, dt, particles_.force.data(), torque_data(particles_),
+                                 [&](std::size_t k, PairOutcome o) { on_outcome(std::get<I>(pairs_), k, o); },
+                                 link_hook<I>()),
+             ...);
+        }(std::index_sequence_for<L...>{});
+    }
+    // Law I's pass hook: a bonded pair's contact computed in its bond's pass (engine/pair_links.hpp).
+    template <std::size_t I>
+    auto link_hook() {
+        return std::apply([&](auto&... s) { return links_.template hook<I>(s...); }, pairs_);
     }
     template <class Set>
     void on_outcome(Set& set, std::size_t k, PairOutcome o) {
@@ -319,9 +335,11 @@ private:
             [&](double md2) {
                 if (tracking()) rebuild_if_needed(md2);
                 for_each_pair_set([&](auto& set) { set.prepare_slots(n); });
+                std::apply([&](auto&... s) { links_.refresh(s...); }, pairs_);
             },
             [&](int tid) {
-                compute_all_pair_slots(pairs_, kinematics(), dt(), pending_[static_cast<std::size_t>(tid)]);
+                compute_all_pair_slots(pairs_, kinematics(), dt(), pending_[static_cast<std::size_t>(tid)],
+                                       [&](auto I) { return link_hook<decltype(I)::value>(); });
             },
             [&] {
                 std::apply([&](const auto&... s) {
@@ -349,6 +367,7 @@ private:
     std::vector<IndexPair> candidates_;
     TimeStepControl<Particles> time_step_;
     std::vector<std::vector<PendingOutcome>> pending_;  // per thread, threaded step only
+    PairLinks<D, L...> links_;
     double time_ = 0.0;
     std::int64_t step_ = 0;
     int threads_ = 1;
