@@ -60,6 +60,7 @@ if(CRACKLE_BASELINE_INCLUDE)
   foreach(b throughput rve_throughput)
     crackle_bench(${b}_baseline ${b}.cpp)
     target_include_directories(${b}_baseline BEFORE PRIVATE ${CRACKLE_BASELINE_INCLUDE})
+    target_compile_definitions(${b}_baseline PRIVATE CRACKLE_BENCH_BASELINE)  # no engine API newer than it
     target_link_libraries(${b}_baseline PRIVATE crackle::crackle CLI11::CLI11)
   endforeach()
 endif()

@@ -14,6 +14,9 @@
 //
 // The packing (radius expansion, the slow part) is cached next to this executable as
 // rve_packing_<size>um_seed<k>.csv (packing_io, exact round trip); bonding is redone each run.
+#ifndef CRACKLE_BENCH_BASELINE
+#include "crackle/engine/pair_links.hpp"
+#endif
 #include "crackle/specimen/packing_io.hpp"
 #include "crackle/specimen/rve.hpp"
 
@@ -102,8 +105,11 @@ struct Timed {
 };
 
 // Model::step_serial with a timer per phase; the same calls in the same order (same results).
+// fused (as Model::step): a bonded pair's contact is computed in its bond's pass (engine/
+// pair_links.hpp), so its time counts in the bonds' and the interface's rows; fused = false:
+// each law in its own pass, the order of force accumulation before pair links, to compare with.
 // Not inlined, so a profiler can collect it alone (callgrind --toggle-collect=*timed_run*).
-[[gnu::noinline]] Timed timed_run(M& m, std::int64_t steps, TimeStepOptions opt) {
+[[gnu::noinline]] Timed timed_run(M& m, std::int64_t steps, TimeStepOptions opt, bool fused = true) {
     Timed r;
     auto& p = m.particles();
     std::vector<Vec<2>> reference = p.position;
@@ -113,6 +119,11 @@ struct Timed {
         r.seconds[ph] += std::chrono::duration<double>(t1 - t0).count();
         t0 = t1;
     };
+#ifndef CRACKLE_BENCH_BASELINE
+    PairLinks<2, law::LinearContact, law::ParallelBond, law::SofteningInterface> links;
+#else
+    (void)fused;
+#endif
     for (std::int64_t s = 0; s < steps; ++s) {
         auto t0 = Clock::now();
         double md2 = 0.0;
@@ -128,15 +139,29 @@ struct Timed {
         lap(rebuild, t0);
         zero_forces(p);
         const auto kin = m.kinematics();
-        std::uint8_t law_index = 0;
-        m.for_each_pair_set([&](auto& set) {
+        auto& c = m.pair_set<law::LinearContact>();
+        auto& b = m.pair_set<law::ParallelBond>();
+        auto& f = m.pair_set<law::SofteningInterface>();
+        auto pass = [&](auto& set, std::uint8_t law_index, const auto&... hook) {
             scatter_pair_forces(set, kin, dt, p.force.data(), p.torque.data(), [&](std::size_t k, PairOutcome o) {
                 record_outcome(m.events(), set, k, o, p, dt, m.step_count(), m.time(), law_index);
                 ++r.outcomes;
-            });
+            }, hook...);
             lap(static_cast<Phase>(contact + law_index), t0);
-            ++law_index;
-        });
+        };
+#ifndef CRACKLE_BENCH_BASELINE
+        if (fused) {
+            links.refresh(c, b, f);
+            pass(c, 0, links.hook<0>(c, b, f));
+            pass(b, 1, links.hook<1>(c, b, f));
+            pass(f, 2, links.hook<2>(c, b, f));
+        } else
+#endif
+        {
+            pass(c, 0);
+            pass(b, 1);
+            pass(f, 2);
+        }
         for (std::size_t k = 0; k < m.walls().size(); ++k)
             apply_wall_contact(m.wall(k), p.position, p.radius, p.force, m.step_count());
         lap(walls, t0);
@@ -156,6 +181,7 @@ int main(int argc, char** argv) {
     std::int64_t steps = 1000;
     int repeat = 5;
     std::vector<int> threads{1, 2};
+    bool compare = true;
     app.add_option("--size-um", size_um, "RVE side (um)")->check(CLI::Range(15.0, 200.0))->capture_default_str();
     app.add_option("--seed", seed, "RVE number")->capture_default_str();
     app.add_option("--steps", steps, "timed steps per run")->check(CLI::PositiveNumber)->capture_default_str();
@@ -163,6 +189,7 @@ int main(int argc, char** argv) {
     app.add_option("--threads", threads, "thread counts, interleaved")->delimiter(',')->check(CLI::Range(1, 64));
     app.add_option("--dt-factor", dt_factor, "dt / critical step (density scaling above 0.8)")
         ->check(CLI::Range(1e-3, 10.0))->capture_default_str();
+    app.add_flag("!--no-compare", compare, "skip Model::step against separate passes (for a profiler: one timed_run)");
     app.add_option("--strain", strain, "compression of the top wall over each run's steps")
         ->check(CLI::Range(0.0, 0.05))->capture_default_str();
     CLI11_PARSE(app, argc, argv);
@@ -198,6 +225,9 @@ int main(int argc, char** argv) {
         for (std::size_t k = 0; k < contacts.size(); ++k)
             touching += base.geometry(contacts.first[k], contacts.second[k]).gap < 0.0;
         fmt::print("  {} contact pairs, {} of them touching\n", contacts.active_count(), touching);
+#ifndef CRACKLE_BENCH_BASELINE
+        fmt::print("  {} contacts computed in their bond's pass (engine/pair_links.hpp)\n", base.linked_contacts());
+#endif
         const char* policy = std::getenv("OMP_WAIT_POLICY");
         fmt::print("  OMP_WAIT_POLICY={} (on a busy machine the default spinning collapses a 2-thread step; "
                    "set passive)\n", policy ? policy : "(unset)");
@@ -238,6 +268,24 @@ int main(int argc, char** argv) {
 
         // Sum of the particles' y at the end: equal bits before and after an engine change.
         fmt::print("  check: sum of y at the end {:.17g} m\n", check[0]);
+        if (compare) {
+            // Model::step against the timed copy with each law in its own pass (the order of
+            // force accumulation before pair links): the same to rounding.
+            M a = base, u = base;
+            a.run(steps + 1);
+            u.step();
+            timed_run(u, steps, opt, false);
+            double dx = 0.0, x = 0.0, df = 0.0, f = 0.0;
+            for (std::size_t i = 0; i < a.size(); ++i) {
+                dx = std::max(dx, (a.particles().position[i] - u.particles().position[i]).norm());
+                x = std::max(x, u.particles().position[i].norm());
+                df = std::max(df, (a.particles().force[i] - u.particles().force[i]).norm());
+                f = std::max(f, u.particles().force[i].norm());
+            }
+            fmt::print("  Model::step against separate passes after {} steps: max |dx| / max |x| = {:.3g}, "
+                       "max |df| / max |f| = {:.3g}, events {} and {}\n", steps + 1, dx / x, df / f,
+                       a.events().size(), u.events().size());
+        }
 
         // Breakdown: one thread, phases timed.
         std::vector<std::array<double, phase_count>> phase_s;

@@ -1,5 +1,7 @@
 // The engine's shortcuts must give the same bits as the plain path they replace:
 //  - a law that rests when apart (law::rests_when_apart_v) is skipped after its gap alone;
+//  - a bonded pair's contact is computed in its bond's pass (engine/pair_links.hpp), and a
+//    contact with zero springs (law::is_inert) not at all;
 //  - SofteningInterface skips hypot/atan2 when the pair carries no tension but some shear.
 // Each is checked against the plain computation: every pair through kin.geometry + law.compute.
 #include "crackle/engine/pair_links.hpp"
@@ -60,6 +62,27 @@ TEST_CASE("fast paths: LinearContact declares it rests when apart, and does") {
         CHECK(s.shear_force == 0.0);
         CHECK_FALSE(s.sliding);
     }
+}
+
+TEST_CASE("fast paths: LinearContact with zero springs is inert, and is: zero force whatever the State") {
+    static_assert(law::declares_inert_v<law::LinearContact>);
+    static_assert(!law::declares_inert_v<law::ParallelBond>);
+    const law::LinearContact lc(law::ContactMaterial{1e7, 4e6, 0.5});
+    CHECK(law::is_inert<law::LinearContact>(law::LinearContact::Params{}));
+    CHECK(law::is_inert<law::LinearContact>(law::LinearContact::Params{0.0, 0.0, 0.7}));
+    CHECK_FALSE(law::is_inert<law::LinearContact>(lc.make_params({0.01, 0.01, 0.02, 0, 0})));
+    CHECK_FALSE(law::is_inert<law::LinearContact>(law::LinearContact::Params{0.0, 1.0, 0.0}));
+    for (const double friction : {0.0, 0.7})
+        for (const double gap : {-1e-4, -1e-9, 0.0, 1e-6}) {
+            PairGeometry<2> g{Vec<2>(0.6, -0.8), 0.02 + gap, gap, 0.01, 0.01, Vec<2>(0.3, -0.2), 4.0, 1e-6};
+            law::LinearContact::State fresh, stale{5.0, -2.0, true};
+            const law::LinearContact::Params p{0.0, 0.0, friction};
+            const auto r0 = lc.compute<2>(g, p, fresh), r1 = lc.compute<2>(g, p, stale);
+            CHECK(r0.force_on_j.isZero(0.0));
+            CHECK(r1.force_on_j.isZero(0.0));
+            CHECK((r0.moment_on_i == 0.0 && r0.moment_on_j == 0.0 && r1.moment_on_i == 0.0 && r1.moment_on_j == 0.0));
+            CHECK((same_bits(fresh.normal_force, 0.0) && same_bits(fresh.shear_force, 0.0) && !fresh.sliding));
+        }
 }
 
 TEST_CASE("fast paths: skipping apart contacts gives the plain loop's forces, torques and states, bit for bit") {
@@ -291,13 +314,11 @@ Loads engine_loops(Three& m, bool threaded, std::vector<law::LinearContact::Stat
         scatter_pair_forces(s, kin, dt, l.f.data(), l.t.data(), none, hook(std::integral_constant<std::size_t, 2>{}));
     } else {
         c.prepare_slots(n), b.prepare_slots(n), s.prepare_slots(n);
-        auto sets = std::tie(c, b, s);
         std::vector<PendingOutcome> out;
         compute_pair_slots(c, kin, dt, out, 0, hook(std::integral_constant<std::size_t, 0>{}));
         compute_pair_slots(b, kin, dt, out, 1, hook(std::integral_constant<std::size_t, 1>{}));
         compute_pair_slots(s, kin, dt, out, 2, hook(std::integral_constant<std::size_t, 2>{}));
         gather_pair_forces<true>(n, l.f.data(), l.t.data(), c, b, s);
-        (void)sets;
     }
     contact_states = c.state;
     return l;

@@ -35,7 +35,7 @@ struct SkipLinkedContacts {
     const std::uint8_t* __restrict owner_law;    // per contact: the bond law's index, or N
     const std::uint32_t* __restrict owner_pair;  // per contact: the bond pair
     std::array<const std::uint8_t*, N> removed;  // per law: its removed flags (bond laws)
-    bool skips(std::size_t c) const {
+    [[gnu::always_inline]] bool skips(std::size_t c) const {
         const auto l = owner_law[c];
         return l != N && !removed[l][owner_pair[c]];
     }
@@ -53,7 +53,7 @@ struct AddLinkedContact {
     const typename Contact::Params* __restrict params;
     typename Contact::State* __restrict state;
     bool skips(std::size_t) const { return false; }
-    void add_partner(std::size_t k, const PairGeometry<D>& g, PairResult<D>& r) const {
+    [[gnu::always_inline]] void add_partner(std::size_t k, const PairGeometry<D>& g, PairResult<D>& r) const {
         const auto c = contact_of[k];
         if (c != no_link) add_law_result(*law, params[c], state[c], g, r);
     }

@@ -88,7 +88,7 @@ struct LinearContact {
     }
 
     template <int D>
-    PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
+    [[gnu::always_inline]] PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
         static_assert(D == 2, "LinearContact: 3D needs a rotated shear vector; only 2D is implemented");
         PairResult<D> r;
         if (g.gap >= 0.0) {

@@ -140,7 +140,7 @@ struct SofteningInterface {
     }
 
     template <int D>
-    PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
+    [[gnu::always_inline]] PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
         static_assert(D == 2, "SofteningInterface: 3D needs a rotated shear vector; only 2D is implemented");
         PairResult<D> r;
         if (s.phase == InterfacePhase::failed) return r;
