@@ -8,6 +8,10 @@
 // Re-pinned when the method changed (issue 8): sigma_0 = 1 MPa installed before bonding (the
 // radii shrink by ~1 % on this small box, so fewer pairs are bonded and the bond strength for
 // 120 MPa rose from 84.5 to 261 MPa), E and nu on the small-strain tangent probe.
+// Re-pinned when a bonded pair's contact moved into its bond's pass (engine/pair_links.hpp:
+// the same forces, summed in another order, so the sample and the runs differ in the last bits
+// and the calibration lands elsewhere within its tolerances): alpha 2.06105 -> 2.06011,
+// kn 3.88418e9 -> 3.88467e9, bond strength 261.277 -> 261.759 MPa.
 #include "test_support.hpp"
 
 #include "crackle/io/json.hpp"
@@ -58,9 +62,9 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
     CHECK(r.installed.before > 5e6);
     CHECK(std::abs(r.installed.after / 1e6 - 1.0) <= 0.1);
     // Pins (this binary: see the header).
-    CHECK(rel_diff(r.material.contact_stiffness_ratio, 2.06105) < 0.02);
-    CHECK(rel_diff(r.material.contact_modulus, 3.88418e9) < 0.02);
-    CHECK(rel_diff(r.material.tensile_strength, 261.277e6) < 0.03);
+    CHECK(rel_diff(r.material.contact_stiffness_ratio, 2.06011) < 0.02);
+    CHECK(rel_diff(r.material.contact_modulus, 3.88467e9) < 0.02);
+    CHECK(rel_diff(r.material.tensile_strength, 261.759e6) < 0.03);
     CHECK(r.material.shear_strength == r.material.tensile_strength);
     CHECK(r.material.density == 1200.0);
     CHECK(r.warnings.empty());

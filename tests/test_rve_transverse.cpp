@@ -63,8 +63,10 @@ TEST_CASE("rve compression: a seeded RVE fails with the strength and modulus it 
     // sigma_0 1 MPa (Table 2 placeholders gave 94.05 MPa, 8.727 GPa; the fibre calibrated on seed 1
     // alone 106.56 MPa, 6.913 GPa). The tolerance is a regression
     // band, not physics: 3 % admits a change of record spacing or summation order, not of a law.
-    CHECK(r.curve.strength == doctest::Approx(104.05e6).epsilon(0.03));
-    CHECK(r.curve.modulus == doctest::Approx(6.757e9).epsilon(0.03));
+    // Summation order (a bonded pair's contact in its bond's pass, engine/pair_links.hpp) moved
+    // them from 104.05 MPa, 6.757 GPa.
+    CHECK(r.curve.strength == doctest::Approx(104.48e6).epsilon(0.03));
+    CHECK(r.curve.modulus == doctest::Approx(6.746e9).epsilon(0.03));
     CHECK(r.curve.strain_at_peak > 0.0);
     CHECK(r.curve.failure_strain > r.curve.strain_at_peak);
     // The failure record really lies 20 % below the peak, and none before it after the peak.
@@ -231,9 +233,10 @@ TEST_CASE("rve shear: the normal servo keeps sigma22 near 0 at the peak, a fixed
     for (const double e : fixed.records.column("edge_normal_strain")) CHECK(e == 0.0);
     // Pinned from these runs (2e-4 per transit, dt 2): 3 % regression bands, as compression's.
     // The fibre's recalibration on three seeds (E_c 71.96 -> 72.38 GPa, alpha 1.2467 -> 1.2250)
-    // moved them from 15.14 / 17.95 MPa: a small RVE's peak turns on single cascades.
-    CHECK(pure.curve.strength == doctest::Approx(15.47e6).epsilon(0.03));
-    CHECK(fixed.curve.strength == doctest::Approx(19.68e6).epsilon(0.03));
+    // moved them from 15.14 / 17.95 MPa: a small RVE's peak turns on single cascades. Summation
+    // order (a bonded pair's contact in its bond's pass) then from 15.47 / 19.68 MPa.
+    CHECK(pure.curve.strength == doctest::Approx(15.43e6).epsilon(0.03));
+    CHECK(fixed.curve.strength == doctest::Approx(19.60e6).epsilon(0.03));
 }
 
 // The adaptive rate (experiment/rate_control.hpp): fast until the first broken pair, then the
