@@ -88,7 +88,7 @@ struct LinearContact {
     }
 
     template <int D>
-    PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
+    [[gnu::always_inline]] PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
         static_assert(D == 2, "LinearContact: 3D needs a rotated shear vector; only 2D is implemented");
         PairResult<D> r;
         if (g.gap >= 0.0) {
@@ -106,6 +106,11 @@ struct LinearContact {
         r.force_on_j = fn * g.normal + fs * t;
         return r;
     }
+
+    // Zero springs (Params{}, or materials with kn = ks = 0): the normal force is +0 and the
+    // shear force is clipped to friction x 0 (friction is finite), so nothing acts whatever the
+    // State; from State{} compute() returns State{} (law/concepts.hpp: the engine skips it).
+    static bool is_inert(const Params& p) { return p.kn == 0.0 && p.ks == 0.0; }
 
     PairStiffness stiffness(const Params& p, const State&) const { return {p.kn, p.ks, 0.0}; }
 
