@@ -12,6 +12,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -20,13 +21,14 @@ using namespace crackle::experiment;
 
 namespace {
 
-BiaxialResult run(BiaxialPath path, double target = 0.0, bool pure_shear = true) {
+BiaxialResult run(BiaxialPath path, double target = 0.0, bool pure_shear = true, double max_strain = 0.0) {
     auto m = test::breakable_hex_lattice();
     BiaxialTest t;
     t.path = path;
     t.target = target;
     t.pure_shear = pure_shear;
     t.strain_per_transit = 2e-4;
+    t.max_strain = max_strain;
     auto r = run_biaxial_test(m, t);
     MESSAGE(std::string(to_string(path)) << " target " << target << ": peak sigma22 " << r.peak.sigma22 * 1e-6
                                          << " MPa, tau23 " << r.peak.tau23 * 1e-6 << " MPa, " << r.steps << " steps, "
@@ -112,6 +114,54 @@ TEST_CASE("biaxial: proportional loading keeps its stress ratio") {
     REQUIRE(p.held.records > 10);
     CHECK(p.held.worst_relative() < 0.25);  // the servo lags the rising normal load early on
     CHECK(p.peak.tau23 / p.peak.sigma22 == doctest::Approx(0.5).epsilon(0.1));
+}
+
+// `column` of r's records at absolute edge shear strain g, linearly between records.
+double at_shear_strain(const BiaxialResult& r, double g, const char* column) {
+    for (std::size_t i = 1; i < r.records.size(); ++i) {
+        const double g0 = r.records.at(i - 1, "edge_shear_strain"), g1 = r.records.at(i, "edge_shear_strain");
+        if (g0 <= g && g <= g1 && g1 > g0)
+            return r.records.at(i - 1, column) + (g - g0) / (g1 - g0) * (r.records.at(i, column) - r.records.at(i - 1, column));
+    }
+    return std::nan("");
+}
+
+TEST_CASE("biaxial: path B standing at its strain cap is complete with a lower-bound strength; tension there is not") {
+    const double sigma = 69e6;  // 0.4 x this lattice's C3 (172.9 MPa), as above
+    const auto full = run(BiaxialPath::path_b, sigma);
+    REQUIRE(full.complete);
+    CHECK(full.end == StrengthEnd::final_drop);
+    // Capped at half the strain of its peak, the shear stress is still rising there.
+    const double cap = 0.5 * full.strain_at_peak;
+    const auto b = run(BiaxialPath::path_b, sigma, true, cap);
+    CHECK(b.complete);
+    CHECK_FALSE(b.failed);
+    CHECK(b.end == StrengthEnd::strain_cap);
+    CHECK(std::isnan(b.failure_strain));
+    CHECK(b.strength < full.strength);
+    bool said = false;
+    for (const auto& w : b.warnings) said = said || w.find("lower bound") != std::string::npos;
+    CHECK(said);
+    // The strength is the largest tau23 of the last stage, and the cap does not change the
+    // loading: the uncapped run carried the same stress at the same strain.
+    const auto& last = b.stages.back();
+    std::size_t pk = b.stages[b.stages.size() - 2].first_record;
+    for (std::size_t i = pk; i <= last.last_record; ++i)
+        if (b.records.at(i, "tau23_Pa") > b.records.at(pk, "tau23_Pa")) pk = i;
+    CHECK(b.strength == b.records.at(pk, "tau23_Pa"));
+    const double g = b.records.at(pk, "edge_shear_strain");
+    MESSAGE("capped at " << cap << ": " << b.strength * 1e-6 << " MPa at edge shear strain " << g << "; uncapped there "
+                         << at_shear_strain(full, g, "tau23_Pa") * 1e-6 << " MPa, peak " << full.strength * 1e-6);
+    CHECK(b.strength == doctest::Approx(at_shear_strain(full, g, "tau23_Pa")).epsilon(0.01));
+
+    // Any other path that stands at its cap has not failed: incomplete, and it says so.
+    const auto c1 = run(BiaxialPath::tension);
+    const auto t = run(BiaxialPath::tension, 0.0, true, 0.5 * c1.strain_at_peak);
+    CHECK_FALSE(t.complete);
+    CHECK(t.end == StrengthEnd::final_drop);
+    bool missed = false;
+    for (const auto& w : t.warnings) missed = missed || w.find("not reached") != std::string::npos;
+    CHECK(missed);
 }
 
 TEST_CASE("biaxial: bad options are refused by name") {

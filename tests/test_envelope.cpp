@@ -40,6 +40,7 @@ EnvelopePoint run_case(const EnvelopeCase& c) {
     CHECK(p.strength == r.strength);
     CHECK(p.sigma22 == r.peak.sigma22);
     CHECK(p.matrix_cracks == r.at_end.matrix_cracks());
+    CHECK(p.end == r.end);
     MESSAGE(c.id << ": sigma22 " << p.sigma22 * 1e-6 << " MPa, tau23 " << p.tau23 * 1e-6 << " MPa, "
                  << p.matrix_cracks << " cracks, band " << p.crack_angle_deg << " deg");
     return p;
@@ -102,6 +103,16 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
     for (const char* name : {"Hashin", "Puck, paper Eq 35", "Puck, plane search", "DEM C1-C3", "DEM path B"})
         CHECK(svg.find(name) != std::string::npos);
     CHECK(svg.find("DEM path A") == std::string::npos);  // no such point
+    CHECK(svg.find("lower bound") == std::string::npos);
+    CHECK(svg.find("fill=\"white\"") == std::string::npos);
+    // A path-B point that stood at its strain cap is drawn as a ring in a series of its own.
+    auto bound = pb;
+    bound.id = "s1_B0.3_capped", bound.end = StrengthEnd::strain_cap, bound.tau23 *= 0.9;
+    pts.push_back(bound);
+    const std::string with_bound = envelope_plot(pts, rows, "lattice").svg();
+    CHECK(with_bound.find("DEM path B, no drop by the strain cap (lower bound)") != std::string::npos);
+    CHECK(with_bound.find("fill=\"white\" stroke=\"#0072b2\"") != std::string::npos);
+    pts.pop_back();
     const auto bars = damage_bars(pts, [](const EnvelopePoint& p) { return p.matrix_cracks; });
     const std::string chart = bar_chart_svg("cracks <per case>", "matrix cracks", bars);
     CHECK(chart.find("s1_B0.3") != std::string::npos);

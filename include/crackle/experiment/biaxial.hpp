@@ -40,7 +40,7 @@ namespace crackle::experiment {
 namespace detail {
 inline double default_max_strain(BiaxialPath p) {
     using enum BiaxialPath;
-    return p == tension || p == path_a || p == proportional ? 0.03 : p == compression ? 0.06 : 0.08;
+    return p == tension || p == path_a || p == proportional || p == path_b ? 0.03 : p == compression ? 0.06 : 0.08;
 }
 // Records [from, to] of column `c`: min and max.
 inline HeldBand band_of(const protocol::RecordTable& t, std::size_t from, std::size_t to, std::string_view c,
@@ -249,8 +249,13 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     if (!r.preload_reached)
         r.warnings.push_back(fmt::format("[{}] the first stage stopped before its target {:.4g} Pa", label, opt.target));
     r.failed = fin.stop == protocol::StopReason::post_peak;
-    r.complete = r.failed && r.preload_reached;
-    if (!r.failed)
+    if (!r.failed && opt.path == path_b && fin.stop == protocol::StopReason::target_strain) r.end = StrengthEnd::strain_cap;
+    r.complete = (r.failed || r.end == StrengthEnd::strain_cap) && r.preload_reached;
+    if (r.end == StrengthEnd::strain_cap)
+        r.warnings.push_back(fmt::format("[{}] no {} % drop by its strain cap {}: the strength is the largest stress "
+                                         "up to the cap, a lower bound (strength_end strain_cap)",
+                                         label, 100.0 * opt.final_drop, max_strain));
+    else if (!r.failed)
         r.warnings.push_back(fmt::format("[{}] final failure ({} % below the peak) not reached by strain {}", label,
                                          100.0 * opt.final_drop, max_strain));
     const auto& ramp = r.stages[r.stages.size() - 2];

@@ -56,6 +56,14 @@ constexpr const char* strength_kind(BiaxialPath p) {
     return "?";
 }
 
+// How the last stage ended. final_drop: the stress fell `final_drop` below its peak (paper 5.1).
+// strain_cap: a path_b case reached max_strain still standing. Under held compression, friction
+// on the closed cracks can keep the shear stress rising with no peak. The strength is then the
+// largest stress up to the cap: a lower bound, flagged in every table and plot.
+enum class StrengthEnd : std::uint8_t { final_drop, strain_cap };
+
+constexpr const char* to_string(StrengthEnd e) { return e == StrengthEnd::strain_cap ? "strain_cap" : "final_drop"; }
+
 inline BiaxialPath parse_biaxial_path(std::string_view s) {
     for (auto p : {BiaxialPath::tension, BiaxialPath::shear, BiaxialPath::compression, BiaxialPath::path_a,
                    BiaxialPath::path_b, BiaxialPath::proportional})
@@ -74,7 +82,10 @@ struct BiaxialTest {
     double dt_factor = 1.0;            // dt = dt_factor x critical (density scaling above 0.8)
     double damping = 0.7;              // local damping alpha
     double final_drop = 0.2;           // final failure this far below the peak [paper 5.1]
-    double max_strain = 0.0;           // of the last stage; 0: 0.03 tension, 0.06 compression, 0.08 shear
+    // Of the last stage; 0: 0.03 tension, path_a and proportional, 0.06 compression, 0.08 shear,
+    // 0.03 path_b (its strain cap, see StrengthEnd; more than twice the peak strain of the 63 um
+    // path-B cases that did drop). Reached without the drop, only path_b is complete.
+    double max_strain = 0.0;
     double soft_start_transits = 2.0;  // each drive reaches its speed linearly over this many transits
     double arm_transits = 5.0;         // the drop rule is armed after this many transits of the last load
     double servo_alpha = 0.5;          // path_b and proportional: relaxation factor of the servo
@@ -146,8 +157,9 @@ struct BiaxialResult {
     double strain_at_peak = 0.0, failure_strain = std::numeric_limits<double>::quiet_NaN();
     HeldBand held;
     bool failed = false;          // final failure reached in the last stage
+    StrengthEnd end = StrengthEnd::final_drop;  // strain_cap: path_b, not failed, strength a lower bound
     bool preload_reached = true;  // path_a / path_b: the first stage reached its target
-    bool complete = false;        // preload reached and failed
+    bool complete = false;        // preload reached and failed (path_b: or reached its strain cap)
     std::int64_t peak_step = 0, steps = 0;
     DamageCounts at_peak, at_end;  // since loading began
     measure::CrackAngleResult band;  // crack events up to final failure, angles from +x (the sigma22 axis)

@@ -16,7 +16,8 @@
 
 namespace crackle::experiment {
 
-// MPa axes; one marker series per kind of point (uniaxial, path A, path B, other).
+// MPa axes; one marker series per kind of point (uniaxial, path A, path B, other); a point whose
+// strength is only a lower bound (no drop by the strain cap) is a ring.
 inline io::LinePlot envelope_plot(std::span<const EnvelopePoint> pts, std::span<const CriteriaRow> rows,
                                   const std::string& title) {
     io::LinePlot plot;
@@ -33,19 +34,25 @@ inline io::LinePlot envelope_plot(std::span<const EnvelopePoint> pts, std::span<
         const char* name;
         bool (*is)(const EnvelopePoint&);
         const char* colour;
+        bool bound;  // the points whose strength is a lower bound (StrengthEnd::strain_cap), as rings
     };
+    const bool hollow = true;
     const Kind kinds[] = {
-        {"DEM C1-C3 (uniaxial)", [](const EnvelopePoint& p) { return p.uniaxial(); }, "#000000"},
-        {"DEM path A (tau held, tension)", [](const EnvelopePoint& p) { return p.path == BiaxialPath::path_a; }, "#d55e00"},
-        {"DEM path B (sigma held, shear)", [](const EnvelopePoint& p) { return p.path == BiaxialPath::path_b; }, "#0072b2"},
-        {"DEM proportional", [](const EnvelopePoint& p) { return p.path == BiaxialPath::proportional; }, "#009e73"},
+        {"DEM C1-C3 (uniaxial)", [](const EnvelopePoint& p) { return p.uniaxial(); }, "#000000", !hollow},
+        {"DEM path A (tau held, tension)", [](const EnvelopePoint& p) { return p.path == BiaxialPath::path_a; }, "#d55e00", !hollow},
+        {"DEM path B (sigma held, shear)", [](const EnvelopePoint& p) { return p.path == BiaxialPath::path_b; }, "#0072b2", !hollow},
+        {"DEM path B, no drop by the strain cap (lower bound)",
+         [](const EnvelopePoint& p) { return p.path == BiaxialPath::path_b; }, "#0072b2", hollow},
+        {"DEM proportional", [](const EnvelopePoint& p) { return p.path == BiaxialPath::proportional; }, "#009e73", !hollow},
     };
     for (const auto& k : kinds) {
         std::vector<double> x, y;
         for (const auto& p : pts)
-            if (p.complete && k.is(p)) x.push_back(p.sigma22 * 1e-6), y.push_back(p.tau23 * 1e-6);
+            if (p.complete && k.is(p) && (p.end == StrengthEnd::strain_cap) == k.bound)
+                x.push_back(p.sigma22 * 1e-6), y.push_back(p.tau23 * 1e-6);
         if (!x.empty())
-            plot.add_series(k.name, x, y, {.colour = k.colour, .line_width = 0.0, .markers = true, .marker_radius = 4.5});
+            plot.add_series(k.name, x, y,
+                            {.colour = k.colour, .line_width = 0.0, .markers = true, .marker_radius = 4.5, .hollow = k.bound});
     }
     return plot;
 }

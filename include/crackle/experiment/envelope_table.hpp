@@ -20,6 +20,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -42,6 +43,7 @@ struct EnvelopePoint {
     double crack_angle_deg = std::numeric_limits<double>::quiet_NaN();  // band from +x; NaN: < 3 cracks
     std::size_t debonds = 0, matrix_cracks = 0, fibre_breaks = 0;      // up to the end of the run
     bool complete = false;
+    StrengthEnd end = StrengthEnd::final_drop;  // strain_cap: the strength is a lower bound
 
     bool uniaxial() const { return path == BiaxialPath::tension || path == BiaxialPath::shear || path == BiaxialPath::compression; }
     // Where the criteria read this point: a uniaxial one on its own axis.
@@ -56,7 +58,8 @@ struct EnvelopePoint {
     void to_summary(io::JsonSummary& js) const {
         js.set("path", to_string(path)).set("seed", seed).set("target_Pa", target).set("fraction", fraction);
         js.set("sigma22_Pa", sigma22).set("tau23_Pa", tau23).set("strength_Pa", strength);
-        js.set("strength_kind", strength_kind(path)).set("crack_angle_deg", crack_angle_deg);
+        js.set("strength_kind", strength_kind(path)).set("strength_end", to_string(end));
+        js.set("crack_angle_deg", crack_angle_deg);
         js.set("debonds", debonds).set("matrix_cracks", matrix_cracks).set("fibre_breaks", fibre_breaks);
     }
 };
@@ -68,6 +71,7 @@ EnvelopePoint envelope_point(const EnvelopeCase& c, const Result& r) {
     p.debonds = r.at_end.debondings(), p.matrix_cracks = r.at_end.matrix_cracks();
     p.fibre_breaks = r.at_end.fibre_breaks();
     p.complete = r.complete;
+    p.end = r.end;
     return p;
 }
 
@@ -96,6 +100,14 @@ inline EnvelopePoint envelope_point_from_summary(const std::string& id,
     p.matrix_cracks = static_cast<std::size_t>(number("matrix_cracks"));
     p.fibre_breaks = static_cast<std::size_t>(number("fibre_breaks"));
     p.complete = text("complete") == "true" || text("complete") == "1";  // a JSON bool, or read as a number
+    // Summaries written before strength_end existed ended by the drop: they had no other way to be complete.
+    const auto end = std::find_if(values.begin(), values.end(), [](const auto& kv) { return kv.first == "strength_end"; });
+    if (end != values.end()) {
+        if (end->second != "final_drop" && end->second != "strain_cap")
+            throw InvalidArgument(fmt::format("envelope case '{}': summary 'strength_end' is '{}', not final_drop or "
+                                              "strain_cap", id, end->second));
+        p.end = end->second == "strain_cap" ? StrengthEnd::strain_cap : StrengthEnd::final_drop;
+    }
     return p;
 }
 
@@ -133,12 +145,13 @@ inline std::string csv_number(std::optional<double> v) { return v ? csv_number(*
 inline void write_envelope_csv(const std::filesystem::path& path, std::span<const EnvelopePoint> pts,
                                const criteria::Strengths& s) {
     using detail::csv_number;
-    std::string out = "case,path,seed,fraction,sigma22_Pa,tau23_Pa,strength_Pa,strength_kind,crack_angle_deg,debonds,"
+    std::string out = "case,path,seed,fraction,sigma22_Pa,tau23_Pa,strength_Pa,strength_kind,strength_end,crack_angle_deg,debonds,"
                       "matrix_cracks,fibre_breaks,hashin_exposure,puck_paper_exposure,puck_search_exposure\n";
     for (const auto& p : pts) {
         const auto e = exposures(s, p);
-        out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.id, to_string(p.path), p.seed, p.fraction,
+        out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.id, to_string(p.path), p.seed, p.fraction,
                            csv_number(p.sigma22), csv_number(p.tau23), csv_number(p.strength), strength_kind(p.path),
+                           to_string(p.end),
                            csv_number(p.crack_angle_deg), p.debonds, p.matrix_cracks, p.fibre_breaks,
                            csv_number(e.hashin), csv_number(e.puck_paper), csv_number(e.puck_search));
     }

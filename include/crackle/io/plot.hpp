@@ -27,8 +27,15 @@ struct SeriesStyle {
     double line_width = 1.8;    // px; 0 draws no line (scatter)
     bool markers = false;       // a dot at every point
     double marker_radius = 3.0; // px
+    bool hollow = false;        // markers as rings (a bound rather than a value, say)
     std::string dash{};         // SVG dash pattern, e.g. "6 3"; empty for solid
 };
+
+// The fill (and, for rings, the stroke) attributes of a series' markers.
+inline std::string marker_paint(const SeriesStyle& st) {
+    return st.hollow ? fmt::format("fill=\"white\" stroke=\"{}\" stroke-width=\"1.8\"", xml_escape(st.colour))
+                     : fmt::format("fill=\"{}\"", xml_escape(st.colour));
+}
 
 class LinePlot {
 public:
@@ -187,7 +194,7 @@ inline std::string LinePlot::svg() const {
             put("\"/>\n");
         }
         if (s.style.markers) {
-            fmt::format_to(std::back_inserter(out), "<g fill=\"{}\">\n", xml_escape(s.style.colour));
+            fmt::format_to(std::back_inserter(out), "<g {}>\n", marker_paint(s.style));
             for (std::size_t i = 0; i < s.x.size(); ++i)
                 if (std::isfinite(s.x[i]) && std::isfinite(s.y[i]))
                     fmt::format_to(std::back_inserter(out), "<circle cx=\"{}\" cy=\"{}\" r=\"{}\"/>\n", F(px(s.x[i])),
@@ -228,8 +235,8 @@ inline std::string LinePlot::svg() const {
                                F(bx + 8), F(bx + 34), F(y), xml_escape(st.colour), F(st.line_width),
                                st.dash.empty() ? "" : fmt::format(" stroke-dasharray=\"{}\"", xml_escape(st.dash)));
             if (st.markers || st.line_width <= 0)
-                fmt::format_to(std::back_inserter(out), "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" fill=\"{}\"/>\n", F(bx + 21),
-                               F(y), F(std::max(st.marker_radius, 2.0)), xml_escape(st.colour));
+                fmt::format_to(std::back_inserter(out), "<circle cx=\"{}\" cy=\"{}\" r=\"{}\" {}/>\n", F(bx + 21),
+                               F(y), F(std::max(st.marker_radius, 2.0)), marker_paint(st));
             fmt::format_to(std::back_inserter(out), "<text x=\"{}\" y=\"{}\">{}</text>\n", F(bx + 40), F(y + 4.5),
                            xml_escape(series_[k].name));
         }
