@@ -56,11 +56,17 @@ target_link_libraries(rve_throughput PRIVATE crackle::crackle CLI11::CLI11)
 # before/after in one run: -DCRACKLE_BASELINE_INCLUDE=DIR (DIR/crackle/...; e.g. extracted with
 # `git archive <commit> include | tar -x -C build/baseline`).
 set(CRACKLE_BASELINE_INCLUDE "" CACHE PATH "headers of the baseline engine for *_baseline bench targets")
+# A baseline from before engine/pair_links.hpp (e1c5809 and older) needs the benches' copy of the
+# step without the fused pass; turn this off for a newer baseline, or the copies differ by more
+# than the change being measured.
+option(CRACKLE_BASELINE_BEFORE_PAIR_LINKS "the baseline headers predate engine/pair_links.hpp" ON)
 if(CRACKLE_BASELINE_INCLUDE)
   foreach(b throughput rve_throughput)
     crackle_bench(${b}_baseline ${b}.cpp)
     target_include_directories(${b}_baseline BEFORE PRIVATE ${CRACKLE_BASELINE_INCLUDE})
-    target_compile_definitions(${b}_baseline PRIVATE CRACKLE_BENCH_BASELINE)  # no engine API newer than it
+    if(CRACKLE_BASELINE_BEFORE_PAIR_LINKS)
+      target_compile_definitions(${b}_baseline PRIVATE CRACKLE_BENCH_BASELINE)  # no engine API newer than it
+    endif()
     target_link_libraries(${b}_baseline PRIVATE crackle::crackle CLI11::CLI11)
   endforeach()
 endif()

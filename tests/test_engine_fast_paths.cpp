@@ -2,7 +2,8 @@
 //  - a law that rests when apart (law::rests_when_apart_v) is skipped after its gap alone;
 //  - a bonded pair's contact is computed in its bond's pass (engine/pair_links.hpp), and a
 //    contact with zero springs (law::is_inert) not at all;
-//  - SofteningInterface skips hypot/atan2 when the pair carries no tension but some shear.
+//  - SofteningInterface skips hypot/atan2 when the pair carries no tension but some shear, and
+//    skips Eq 14 altogether for a force clearly below the weaker of its two strengths.
 // Each is checked against the plain computation: every pair through kin.geometry + law.compute.
 #include "crackle/engine/pair_links.hpp"
 #include "crackle/law/softening_interface.hpp"
@@ -177,7 +178,7 @@ TEST_CASE("fast paths: SofteningInterface in compression with shear: the strengt
             const double fs = -p.ks * slip_rate * g.dt;
             const double peak = law::SofteningInterface::peak_strength(p, std::atan2(std::abs(fs), 0.0));
             if (std::abs(fs) <= peak) {
-                CHECK(same_bits(s.strength, peak));
+                CHECK(same_bits(law::SofteningInterface::strength_now(p, s), peak));
                 CHECK(same_bits(s.shear_force, fs));
                 CHECK(r.outcome == PairOutcome::none);
                 ++checked;
@@ -185,6 +186,107 @@ TEST_CASE("fast paths: SofteningInterface in compression with shear: the strengt
         }
     }
     CHECK(checked >= 6);
+}
+
+namespace {
+
+// Eqs 14-16 as written before the shortcuts: hypot, atan2 and the strength on every call;
+// returns the strength F_max it stored then (now law::SofteningInterface::strength_now).
+double plain_interface(const law::SofteningInterface::Params& p, const PairGeometry<2>& g,
+                       law::SofteningInterface::State& s, PairResult<2>& r) {
+    using law::SofteningInterface;
+    r = {};
+    const Vec<2> t = tangent_of(g.normal);
+    const double fn = p.kn * (g.distance - p.rest_distance - s.plastic_normal);
+    double fs = s.shear_force - p.ks * g.relative_velocity.dot(t) * g.dt;
+    double ft = std::max(fn, 0.0);
+    const double f = std::hypot(ft, fs);
+    const double peak = SofteningInterface::peak_strength(p, std::atan2(std::abs(fs), ft));
+    const double strength = peak * SofteningInterface::residual(p, s);
+    if (f > strength) {
+        const double e = std::hypot(ft / p.kn, fs / p.ks);
+        const double h = peak * e / p.plastic_limit;
+        if (strength <= h) {
+            const double up = s.plastic_displacement;
+            s = {};
+            s.plastic_displacement = std::max(up, p.plastic_limit);
+            s.phase = law::InterfacePhase::failed;
+            r.outcome = PairOutcome::failed;
+            return 0.0;
+        }
+        const double lambda = (strength - h) / (f - h);
+        s.plastic_normal += (1.0 - lambda) * ft / p.kn;
+        s.plastic_shear -= (1.0 - lambda) * fs / p.ks;
+        s.plastic_displacement += (1.0 - lambda) * e;
+        ft *= lambda, fs *= lambda;
+        if (s.phase == law::InterfacePhase::elastic) r.outcome = PairOutcome::yielded;
+        s.phase = law::InterfacePhase::softening;
+    }
+    s.normal_force = fn > 0.0 ? -ft : -fn;
+    s.shear_force = fs;
+    r.force_on_j = s.normal_force * g.normal + s.shear_force * t;
+    return peak * SofteningInterface::residual(p, s);
+}
+
+}  // namespace
+
+TEST_CASE("fast paths: SofteningInterface below its weaker strength skips Eq 14 and gives the plain bits") {
+    int inside = 0, yielded = 0, failed = 0, near = 0;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (const double ratio : {0.5, 1.0, 1.6}) {  // shear / tensile strength: either one the weaker
+        law::InterfaceMaterial im;
+        im.effective_modulus = 70e9;
+        im.tensile_strength = 40e6;
+        im.shear_strength = ratio * 40e6;
+        const law::SofteningInterface si(im);
+        const auto p = si.make_params({0.2e-6, 0.25e-6, 0.45e-6, 0, 1});
+        const double weakest = std::min(p.tensile_force, p.shear_force);
+        for (int k = 0; k < 4000; ++k) {
+            // Forces from 0 to 1.5 x the weaker strength, a quarter of them within 1e-9 of it.
+            law::SofteningInterface::State s;
+            if (k % 3 == 0) {  // softened already
+                s.phase = law::InterfacePhase::softening;
+                s.plastic_displacement = 0.6 * u(rng) * p.plastic_limit;
+                s.plastic_normal = 0.5 * s.plastic_displacement;
+            }
+            const double res = law::SofteningInterface::residual(p, s);
+            const double size = k % 4 == 0 ? weakest * res * (1.0 + 1e-9 * (2.0 * u(rng) - 1.0)) : 1.5 * u(rng) * weakest;
+            const double a = 0.5 * std::numbers::pi * u(rng);
+            const double ft = size * std::cos(a), fs0 = (u(rng) < 0.5 ? -1.0 : 1.0) * size * std::sin(a);
+            const bool squeezed = k % 5 == 0;  // compression: only the shear is limited
+            const double open = squeezed ? -1e-10 : ft / p.kn;
+            s.shear_force = fs0;
+            PairGeometry<2> g{Vec<2>(0.6, 0.8), p.rest_distance + s.plastic_normal + open, 0.0, 0.2e-6, 0.25e-6,
+                              Vec<2>(-0.8, 0.6) * (1e-3 * (u(rng) - 0.5)), 0.0, 1e-9};
+            auto plain = s;
+            PairResult<2> rp;
+            const double plain_strength = plain_interface(p, g, plain, rp);
+            const auto r = si.compute<2>(g, p, s);
+            CAPTURE(k);
+            CHECK(r.outcome == rp.outcome);
+            CHECK(same_bits(r.force_on_j.x(), rp.force_on_j.x()));
+            CHECK(same_bits(r.force_on_j.y(), rp.force_on_j.y()));
+            CHECK(same_bits(s.normal_force, plain.normal_force));
+            CHECK(same_bits(s.shear_force, plain.shear_force));
+            CHECK(same_bits(s.plastic_normal, plain.plastic_normal));
+            CHECK(same_bits(s.plastic_shear, plain.plastic_shear));
+            CHECK(same_bits(s.plastic_displacement, plain.plastic_displacement));
+            CHECK(s.phase == plain.phase);
+            // On demand, from the stored forces: the strength the plain path stored (the angle of
+            // lambda x the trial forces may differ from the trial's in the last bit).
+            CHECK(law::SofteningInterface::strength_now(p, s) == doctest::Approx(plain_strength).epsilon(1e-14));
+            if (r.outcome == PairOutcome::none && std::hypot(s.normal_force, s.shear_force) < weakest * res) ++inside;
+            if (r.outcome == PairOutcome::yielded) ++yielded;
+            if (r.outcome == PairOutcome::failed) ++failed;
+            if (k % 4 == 0) ++near;
+        }
+    }
+    MESSAGE(inside << " elastic inside the weaker strength, " << yielded << " yielded, " << failed << " failed, "
+                   << near << " within 1e-9 of it");
+    CHECK(inside > 2000);
+    CHECK(yielded > 1000);
+    CHECK(failed > 0);
 }
 
 // ---- One pass for a bonded pair's bond and contact (engine/pair_links.hpp) ----------------

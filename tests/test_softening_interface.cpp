@@ -103,7 +103,7 @@ TEST_CASE("softening interface: pure normal opening") {
     // Elastic slope K^n, no event.
     CHECK(a.to(0.5e-3, 0) == PairOutcome::none);
     CHECK(a.tension() == rel(0.5, 1e-12));
-    CHECK(a.s.strength == rel(1.0, 1e-12));  // F_max at alpha = 0 is F_c^n
+    CHECK(SofteningInterface::strength_now(a.p, a.s) == rel(1.0, 1e-12));  // F_max at alpha = 0 is F_c^n
     CHECK(a.to(0.999e-3, 0) == PairOutcome::none);
     CHECK(a.tension() == rel(0.999, 1e-12));
     CHECK(a.s.phase == InterfacePhase::elastic);
@@ -119,7 +119,7 @@ TEST_CASE("softening interface: pure normal opening") {
     CHECK(a.s.plastic_normal == rel(2e-3 / 0.75, 1e-12));
     CHECK(a.s.plastic_displacement == rel(2e-3 / 0.75, 1e-12));
     CHECK(std::abs(a.s.plastic_shear) < 1e-15);  // rounding of v.t only
-    CHECK(a.s.strength == rel(1.0 / 3.0, 1e-12));
+    CHECK(SofteningInterface::strength_now(a.p, a.s) == rel(1.0 / 3.0, 1e-12));
     CHECK(SofteningInterface::shear_strength_now(a.p, a.s) == rel(0.5 / 3.0, 1e-12));
     CHECK(a.law.stiffness(a.p, a.s).normal == 1000.0);
     // Unloading: slope K^n towards the plastic opening, which stays.
@@ -170,7 +170,7 @@ TEST_CASE("softening interface: pure shear") {
     Pair a;
     CHECK(a.to(0, 0.5e-3) == PairOutcome::none);
     CHECK(a.shear() == rel(-0.25, 1e-12));  // K^s = 500, resisting the slide
-    CHECK(a.s.strength == rel(0.5, 1e-12));  // F_max at alpha = pi/2 is F_c^s
+    CHECK(SofteningInterface::strength_now(a.p, a.s) == rel(0.5, 1e-12));  // F_max at alpha = pi/2 is F_c^s
     CHECK(a.to(0, 0.999e-3) == PairOutcome::none);
     CHECK(a.shear() == rel(-0.4995, 1e-12));
     CHECK(a.to(0, 1.001e-3) == PairOutcome::yielded);
@@ -211,7 +211,7 @@ TEST_CASE("softening interface: mixed direction follows Eq 14") {
                 break;
             }
             last_elastic = f;
-            CHECK(a.s.strength == rel(fmax, 1e-9));
+            CHECK(SofteningInterface::strength_now(a.p, a.s) == rel(fmax, 1e-9));
         }
         CHECK(last_elastic <= fmax + 1e-12);
         CHECK(first_yield > fmax);

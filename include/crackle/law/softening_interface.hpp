@@ -97,7 +97,6 @@ struct SofteningInterface {
         double plastic_normal = 0.0;        // u_p^n, m, opening positive
         double plastic_shear = 0.0;         // u_p^s, m, slide of j relative to i along the tangent
         double plastic_displacement = 0.0;  // u_p, m: accumulated norm of the plastic increments
-        double strength = 0.0;              // F_max now (N), at the last step's force angle
         InterfacePhase phase = InterfacePhase::elastic;
     };
 
@@ -138,6 +137,16 @@ struct SofteningInterface {
     static double residual(const Params& p, const State& s) {
         return s.phase == InterfacePhase::failed ? 0.0 : std::max(0.0, 1.0 - s.plastic_displacement / p.plastic_limit);
     }
+    // Eq 14's angle of a tensile part ft >= 0 and a shear force fs: 0 pure tension, pi/2 shear or
+    // compression. With no tension and some shear atan2 gives exactly pi/2: skip the call.
+    static double force_angle(double ft, double fs) {
+        return ft == 0.0 && fs != 0.0 ? 0.5 * std::numbers::pi : std::atan2(std::abs(fs), ft);
+    }
+    // F_max now (N): Eq 14 at the angle of the forces the last step left, times the residual.
+    // Computed on demand, for output and tests: the step itself needs it only near the strength.
+    static double strength_now(const Params& p, const State& s) {
+        return peak_strength(p, force_angle(std::max(-s.normal_force, 0.0), s.shear_force)) * residual(p, s);
+    }
 
     template <int D>
     [[gnu::always_inline]] PairResult<D> compute(const PairGeometry<D>& g, const Params& p, State& s) const {
@@ -151,13 +160,16 @@ struct SofteningInterface {
         double fs = s.shear_force - p.ks * g.relative_velocity.dot(t) * g.dt;
         // Only the tensile part of the normal force is limited (compression is a contact's).
         double ft = std::max(fn, 0.0);
-        // Angle 0: pure tension; pi/2: shear or compression. With no tension and some shear
-        // (ft = 0, fs != 0) hypot and atan2 give exactly |fs| and pi/2: skip the calls.
-        const bool closed = ft == 0.0 && std::abs(fs) > 0.0;
-        const double f = closed ? std::abs(fs) : std::hypot(ft, fs);
-        const double angle = closed ? 0.5 * std::numbers::pi : std::atan2(std::abs(fs), ft);
-        const double peak = peak_strength(p, angle);
-        const double strength = peak * residual(p, s);
+        // Eq 14 blends the two strengths, so it is never below the smaller one. A force clearly
+        // inside that (the margin is far above rounding, so the branch taken is the one the
+        // exact test below would take) is elastic without the angle: most interfaces, most steps.
+        const double res = residual(p, s);
+        const double weakest = std::min(p.tensile_force, p.shear_force) * res;
+        if (ft * ft + fs * fs <= (1.0 - 1e-12) * (weakest * weakest)) return elastic(g, fn, ft, fs, s);
+        // ft = 0: hypot gives exactly |fs|; skip the call (force_angle skips atan2 likewise).
+        const double f = ft == 0.0 ? std::abs(fs) : std::hypot(ft, fs);
+        const double peak = peak_strength(p, force_angle(ft, fs));
+        const double strength = peak * res;
         if (f > strength) {  // Eq 16
             // Elastic displacement of the limited force, and the strength lost if all of it
             // turned plastic. If that is all that is left, the interface cannot hold: it fails.
@@ -181,11 +193,7 @@ struct SofteningInterface {
             if (s.phase == InterfacePhase::elastic) r.outcome = PairOutcome::yielded;
             s.phase = InterfacePhase::softening;
         }
-        s.normal_force = fn > 0.0 ? -ft : -fn;
-        s.shear_force = fs;
-        s.strength = peak * residual(p, s);
-        r.force_on_j = s.normal_force * g.normal + s.shear_force * t;
-        return r;
+        return elastic(g, fn, ft, fs, s, r.outcome);
     }
 
     // Elastic stiffness also in softening: the tangent there is negative, and unloading and
@@ -207,6 +215,18 @@ struct SofteningInterface {
 
 private:
     PhasePairTable<InterfaceMaterial> materials_{"SofteningInterface", "interface material"};
+
+    // The forces (ft, fs: limited already, or within the strength) stored and applied.
+    template <int D>
+    [[gnu::always_inline]] static PairResult<D> elastic(const PairGeometry<D>& g, double fn, double ft, double fs,
+                                                        State& s, PairOutcome outcome = PairOutcome::none) {
+        PairResult<D> r;
+        r.outcome = outcome;
+        s.normal_force = fn > 0.0 ? -ft : -fn;
+        s.shear_force = fs;
+        r.force_on_j = s.normal_force * g.normal + s.shear_force * tangent_of(g.normal);
+        return r;
+    }
 
     static InterfaceMaterial validated(const InterfaceMaterial& m) {
         require_non_negative("interface effective_modulus", m.effective_modulus);
