@@ -69,6 +69,20 @@ TEST_CASE("envelope plan: intermediate points between the uniaxial ones; bad fra
                       doctest::Contains("Strengths.St"));
 }
 
+TEST_CASE("envelope point from a summary: strength_end read, absent as final_drop (older summaries), bad refused") {
+    std::vector<std::pair<std::string, std::string>> v{
+        {"path", "path_b"}, {"seed", "1"}, {"target_Pa", "9.6e6"}, {"fraction", "0.1"}, {"sigma22_Pa", "-9.6e6"},
+        {"tau23_Pa", "1.0e7"}, {"strength_Pa", "1.0e7"}, {"crack_angle_deg", "null"}, {"debonds", "181"},
+        {"matrix_cracks", "0"}, {"fibre_breaks", "0"}, {"complete", "true"}};
+    CHECK(envelope_point_from_summary("s1_B0.1", v).end == StrengthEnd::final_drop);
+    v.emplace_back("strength_end", "strain_cap");
+    const auto p = envelope_point_from_summary("s1_B0.1", v);
+    CHECK(p.end == StrengthEnd::strain_cap);
+    CHECK(p.complete);
+    v.back().second = "plateau";
+    CHECK_THROWS_WITH_AS(envelope_point_from_summary("s1_B0.1", v), doctest::Contains("'plateau'"), InvalidArgument);
+}
+
 TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 and C3; a planned path-B point holds its sigma22") {
     std::vector<EnvelopePoint> pts;
     for (const auto& c : uniaxial_cases(1)) pts.push_back(run_case(c));
