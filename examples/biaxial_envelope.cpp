@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
     unsigned workers = 0;
     std::int64_t every = 0;
     app.add_flag("--quick", quick, "30 um RVE, 7 points, rate 2e-4 per transit (the default)");
-    app.add_flag("--paper", paper, "63 um RVE, 13 points as Fig 18, rate 3.33e-5 per transit, dt factor 1");
+    app.add_flag("--paper", paper, "63 um RVE, 13 points as Fig 18, rate 1.11e-5 per transit, dt factor 1");
     app.add_flag("--tiny", tiny)->group("");  // the ctest's: 15 um, 5 points
     add_settings(app, s);
     app.add_option("--seeds", s.seeds, "RVEs #seed .. #seed+N-1, each its own envelope")->check(CLI::Range(1, 100));
@@ -126,8 +126,9 @@ int main(int argc, char** argv) {
         if (quick + paper + tiny > 1) throw InvalidArgument("--quick, --paper and --tiny: give one of them");
         auto plan = paper ? EnvelopePlan::paper() : tiny ? EnvelopePlan{{0.3}, {0.3}} : EnvelopePlan::quick();
         if (app.count("--size-um") == 0) s.size_um = paper ? 63.0 : tiny ? 15.0 : 30.0;
-        // --paper at the transverse tests' converged settings (docs/rve_experiments.md); --quick stays fast.
-        if (app.count("--rate") == 0 && paper) s.rate = 3.33e-5;
+        // --paper at settings converged at 63 um for tension and shear (docs/envelope.md: C2 at
+        // 3.33e-5 read 7 % above 1.11e-5 and 3.7e-6); --quick stays fast.
+        if (app.count("--rate") == 0 && paper) s.rate = 1.11e-5;
         if (app.count("--dt-factor") == 0 && paper) s.dt_factor = 1.0;
         s.seed = c.seed;
         // Resolved once here (a bad folder is refused before any case runs); the cases get it absolute.
