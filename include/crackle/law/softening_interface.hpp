@@ -165,7 +165,7 @@ struct SofteningInterface {
         // exact test below would take) is elastic without the angle: most interfaces, most steps.
         const double res = residual(p, s);
         const double weakest = std::min(p.tensile_force, p.shear_force) * res;
-        if (ft * ft + fs * fs <= (1.0 - 1e-12) * (weakest * weakest)) return elastic(g, fn, ft, fs, s);
+        if (ft * ft + fs * fs <= (1.0 - 1e-12) * (weakest * weakest)) return store_and_apply(g, fn, ft, fs, s);
         // ft = 0: hypot gives exactly |fs|; skip the call (force_angle skips atan2 likewise).
         const double f = ft == 0.0 ? std::abs(fs) : std::hypot(ft, fs);
         const double peak = peak_strength(p, force_angle(ft, fs));
@@ -193,7 +193,7 @@ struct SofteningInterface {
             if (s.phase == InterfacePhase::elastic) r.outcome = PairOutcome::yielded;
             s.phase = InterfacePhase::softening;
         }
-        return elastic(g, fn, ft, fs, s, r.outcome);
+        return store_and_apply(g, fn, ft, fs, s, r.outcome);
     }
 
     // Elastic stiffness also in softening: the tangent there is negative, and unloading and
@@ -216,10 +216,10 @@ struct SofteningInterface {
 private:
     PhasePairTable<InterfaceMaterial> materials_{"SofteningInterface", "interface material"};
 
-    // The forces (ft, fs: limited already, or within the strength) stored and applied.
+    // The forces (ft, fs: within the strength, or limited to it) stored in the state and applied.
     template <int D>
-    [[gnu::always_inline]] static PairResult<D> elastic(const PairGeometry<D>& g, double fn, double ft, double fs,
-                                                        State& s, PairOutcome outcome = PairOutcome::none) {
+    [[gnu::always_inline]] static PairResult<D> store_and_apply(const PairGeometry<D>& g, double fn, double ft, double fs,
+                                                                State& s, PairOutcome outcome = PairOutcome::none) {
         PairResult<D> r;
         r.outcome = outcome;
         s.normal_force = fn > 0.0 ? -ft : -fn;
