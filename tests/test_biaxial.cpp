@@ -21,7 +21,8 @@ using namespace crackle::experiment;
 
 namespace {
 
-BiaxialResult run(BiaxialPath path, double target = 0.0, bool pure_shear = true, double max_strain = 0.0) {
+BiaxialResult run(BiaxialPath path, double target = 0.0, bool pure_shear = true, double max_strain = 0.0,
+                  std::int64_t records = BiaxialTest{}.records) {
     auto m = test::breakable_hex_lattice();
     BiaxialTest t;
     t.path = path;
@@ -29,9 +30,11 @@ BiaxialResult run(BiaxialPath path, double target = 0.0, bool pure_shear = true,
     t.pure_shear = pure_shear;
     t.strain_per_transit = 2e-4;
     t.max_strain = max_strain;
+    t.records = records;
     auto r = run_biaxial_test(m, t);
     MESSAGE(std::string(to_string(path)) << " target " << target << ": peak sigma22 " << r.peak.sigma22 * 1e-6
-                                         << " MPa, tau23 " << r.peak.tau23 * 1e-6 << " MPa, " << r.steps << " steps, "
+                                         << " MPa, tau23 " << r.peak.tau23 * 1e-6 << " MPa (strength " << r.strength * 1e-6
+                                         << ", on records " << r.record_strength * 1e-6 << "), " << r.steps << " steps, "
                                          << r.at_end.matrix_cracks() << " cracks (phase 0 bonds), held ["
                                          << r.held.min << ", " << r.held.max << "] of " << r.held.target);
     for (const auto& w : r.warnings) MESSAGE(w);
@@ -58,6 +61,14 @@ TEST_CASE("biaxial: uniaxial points on their axes, paths A and B hold their prel
     CHECK(std::abs(c2.peak.sigma22) < 0.05 * c2.peak.tau23);
     CHECK(c3.peak.sigma22 < -5e6);
     CHECK(c3.strength == doctest::Approx(-c3.peak.sigma22));
+    // The strength is the largest stress at any step, not at a record: ten times the records
+    // find the same bits, and the largest record lies below it (this C2: 12.78 vs 13.17 MPa).
+    const auto c2_dense = run(BiaxialPath::shear, 0.0, true, 0.0, 10 * BiaxialTest{}.records);
+    CHECK(c2_dense.strength == c2.strength);
+    CHECK(c2_dense.peak_step == c2.peak_step);
+    for (const auto* c : {&c1, &c2, &c3}) CHECK(c->record_strength <= c->strength);
+    CHECK(c2.record_strength < 0.99 * c2.strength);
+    CHECK(c2_dense.record_strength > c2.record_strength);
 
     const criteria::Strengths s{.Yc = c3.strength, .Yt = c1.strength, .St = c2.strength};
     CHECK(criteria::hashin_exposure(s, {c1.peak.sigma22, c1.peak.tau23}) == doctest::Approx(1.0));

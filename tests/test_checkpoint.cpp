@@ -137,6 +137,10 @@ TEST_CASE("checkpoint: a run killed with SIGKILL and resumed ends bit-identical 
     CHECK(r1.resumed_from_step > kill_after - 2 * every);  // the kill comes at the first record past kill_after
     CHECK(r1.resumed_from_step < r0.steps);
     CHECK(r1.steps == r0.steps);
+    // The per-step peak is part of the saved position: the resumed run finds the same one.
+    CHECK(r1.stages.back().step_peak_stress == r0.stages.back().step_peak_stress);
+    CHECK(r1.stages.back().step_peak_step == r0.stages.back().step_peak_step);
+    CHECK(r1.stages.back().step_peak_stress >= r1.stages.back().peak_stress);
     check_identical(*ref.model, *s.model);
     check_same_records(r0.records, r1.records);
     CHECK(io::read_text_file(dir / "run.csv") == io::read_text_file(dir / "reference.csv"));

@@ -105,11 +105,12 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
     CHECK(rows.back().sigma22 == s.Yt);
     CHECK(*rows.back().hashin == doctest::Approx(0.0).epsilon(1e-6 * s.St));
 
-    // Path B at k = 0.3 (the lattice has no contacts, so path A above 0.25 St can fling a freed edge disc).
-    const auto b = intermediate_cases({{}, {0.3}}, s, 1).front();
+    // Path B at k = 0.4 (the lattice has no contacts, so path A above 0.25 St can fling a freed
+    // edge disc; at k = 0.3 this lattice stands at its strain cap or drops, by 0.1 % of Yc).
+    const auto b = intermediate_cases({{}, {0.4}}, s, 1).front();
     const auto pb = run_case(b);
     CHECK(pb.complete);
-    CHECK(pb.sigma22 == doctest::Approx(-0.3 * s.Yc).epsilon(0.02));
+    CHECK(pb.sigma22 == doctest::Approx(-0.4 * s.Yc).epsilon(0.02));
     CHECK(pb.tau23 > 0.0);
     pts.push_back(pb);
 
@@ -121,7 +122,7 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
     CHECK(svg.find("fill=\"white\"") == std::string::npos);
     // A path-B point that stood at its strain cap is drawn as a ring in a series of its own.
     auto bound = pb;
-    bound.id = "s1_B0.3_capped", bound.end = StrengthEnd::strain_cap, bound.tau23 *= 0.9;
+    bound.id = "s1_B0.4_capped", bound.end = StrengthEnd::strain_cap, bound.tau23 *= 0.9;
     pts.push_back(bound);
     const std::string with_bound = envelope_plot(pts, rows, "lattice").svg();
     CHECK(with_bound.find("DEM path B, no drop by the strain cap (lower bound)") != std::string::npos);
@@ -129,7 +130,7 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
     pts.pop_back();
     const auto bars = damage_bars(pts, [](const EnvelopePoint& p) { return p.matrix_cracks; });
     const std::string chart = bar_chart_svg("cracks <per case>", "matrix cracks", bars);
-    CHECK(chart.find("s1_B0.3") != std::string::npos);
+    CHECK(chart.find("s1_B0.4") != std::string::npos);
     CHECK(chart.find("&lt;per case&gt;") != std::string::npos);
     CHECK(chart.find(fmt::format(">{}<", pb.matrix_cracks)) != std::string::npos);
 }

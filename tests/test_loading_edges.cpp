@@ -212,6 +212,26 @@ TEST_CASE("load test: absurd estimates, foreign walls and bad rules are refused"
     CHECK(m.walls()[0].name == "platens_lower");
 }
 
+TEST_CASE("load test: the peak is watched at every step, between records too") {
+    LatticeModel m;
+    build(m, 4, 4);
+    m.use_critical_fraction(0.5);
+    // A monitor whose stress rises slowly and spikes at step 137 only: records every 50 steps
+    // never see the spike, the per-step watch does, with its step and strain.
+    Monitor spiky;
+    spiky.stress = [&m] { return m.step_count() == 137 ? 5.0 : 1e-3 * static_cast<double>(m.step_count()); };
+    spiky.strain = [&m] { return 1e-6 * static_cast<double>(m.step_count()); };
+    spiky.strain_column = "strain", spiky.stress_column = "stress";
+    Stage<LatticeModel> st{"spiky", spiky, {.max_steps = 300, .record_every = 50}};
+    const auto r = run_load_test(m, {}, {}, {st});
+    const auto& sr = r.stages.back();
+    CHECK(sr.step_peak_stress == 5.0);
+    CHECK(sr.step_peak_step == 137);
+    CHECK(sr.step_peak_strain == doctest::Approx(137e-6));
+    CHECK(sr.peak_stress == doctest::Approx(0.3));  // the largest record: step 300
+    CHECK(r.records.at(sr.peak_record, "step") == 300.0);
+}
+
 TEST_CASE("record table: the header is named once and rows must follow it") {
     RecordTable t;
     auto a = t.new_row();

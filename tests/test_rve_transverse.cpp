@@ -64,8 +64,12 @@ TEST_CASE("rve compression: a seeded RVE fails with the strength and modulus it 
     // alone 106.56 MPa, 6.913 GPa). The tolerance is a regression
     // band, not physics: 3 % admits a change of record spacing or summation order, not of a law.
     // Summation order (a bonded pair's contact in its bond's pass, engine/pair_links.hpp) moved
-    // them from 104.05 MPa, 6.757 GPa.
-    CHECK(r.curve.strength == doctest::Approx(104.48e6).epsilon(0.03));
+    // them from 104.05 MPa, 6.757 GPa. The peak watched at every step, not only at records,
+    // then from 104.48 MPa (the largest record, which it still is).
+    MESSAGE("compression: strength ", r.curve.strength, " (largest record ", r.curve.record_strength, ") E ", r.curve.modulus);
+    CHECK(r.curve.record_strength <= r.curve.strength);
+    CHECK(r.curve.record_strength == doctest::Approx(104.48e6).epsilon(0.03));
+    CHECK(r.curve.strength == doctest::Approx(104.73e6).epsilon(0.03));
     CHECK(r.curve.modulus == doctest::Approx(6.746e9).epsilon(0.03));
     CHECK(r.curve.strain_at_peak > 0.0);
     CHECK(r.curve.failure_strain > r.curve.strain_at_peak);
@@ -216,8 +220,10 @@ TEST_CASE("rve shear: the normal servo keeps sigma22 near 0 at the peak, a fixed
         return experiment::run_transverse_test(rve.model, t);
     };
     const auto pure = run(true), fixed = run(false);
-    MESSAGE("pure: tau ", pure.curve.strength, " sigma22 ", pure.sigma22_at_peak, " G ", pure.curve.modulus);
-    MESSAGE("fixed: tau ", fixed.curve.strength, " sigma22 ", fixed.sigma22_at_peak, " G ", fixed.curve.modulus);
+    MESSAGE("pure: tau ", pure.curve.strength, " (largest record ", pure.curve.record_strength, ") sigma22 ",
+            pure.sigma22_at_peak, " G ", pure.curve.modulus);
+    MESSAGE("fixed: tau ", fixed.curve.strength, " (largest record ", fixed.curve.record_strength, ") sigma22 ",
+            fixed.sigma22_at_peak, " G ", fixed.curve.modulus);
     REQUIRE(pure.complete);
     REQUIRE(fixed.complete);
     CHECK(std::abs(pure.sigma22_at_peak) < 0.05 * pure.curve.strength);
@@ -234,9 +240,11 @@ TEST_CASE("rve shear: the normal servo keeps sigma22 near 0 at the peak, a fixed
     // Pinned from these runs (2e-4 per transit, dt 2): 3 % regression bands, as compression's.
     // The fibre's recalibration on three seeds (E_c 71.96 -> 72.38 GPa, alpha 1.2467 -> 1.2250)
     // moved them from 15.14 / 17.95 MPa: a small RVE's peak turns on single cascades. Summation
-    // order (a bonded pair's contact in its bond's pass) then from 15.47 / 19.68 MPa.
-    CHECK(pure.curve.strength == doctest::Approx(15.43e6).epsilon(0.03));
-    CHECK(fixed.curve.strength == doctest::Approx(19.60e6).epsilon(0.03));
+    // order (a bonded pair's contact in its bond's pass) then from 15.47 / 19.68 MPa, and the
+    // peak watched at every step from 15.43 / 19.60 MPa (the largest records, as they still are).
+    CHECK(pure.curve.strength == doctest::Approx(15.47e6).epsilon(0.03));
+    CHECK(fixed.curve.strength == doctest::Approx(19.62e6).epsilon(0.03));
+    for (const auto* r : {&pure, &fixed}) CHECK(r->curve.record_strength <= r->curve.strength);
 }
 
 // The adaptive rate (experiment/rate_control.hpp): fast until the first broken pair, then the

@@ -6,7 +6,8 @@
 //   damage_counts.csv     strain, stress, debonds, matrix tensile / shear cracks, fibre breaks
 //   damage_map_<e>pct.svg damage maps at the --maps-at strains, and damage_map_final.svg
 //   frames.pvd + frames_NNNNNN.vtp  VTK frames every --frame-strain
-//   summary.json          flat: strength_Pa, strain_at_peak, failure_strain, E_Pa or G_Pa (shear:
+//   summary.json          flat: strength_Pa (the stress's peak at any step), strength_records_Pa
+//                         (the largest record), strain_at_peak, failure_strain, E_Pa or G_Pa (shear:
 //                         sigma22_at_peak_Pa, pure_shear), ...,
 //                         matrix_file, fibre_file, sigma0_Pa (materials.hpp)
 //   checkpoint_start.bin, checkpoint.bin, arguments.txt   --checkpoint-every N / --resume DIR
@@ -171,6 +172,7 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     for (const auto& w : r.warnings) fmt::print(stderr, "warning: {}\n", w);
     io::JsonSummary js;
     js.set("test", to_string(t.kind)).set("strength_Pa", r.curve.strength).set("strain_at_peak", r.curve.strain_at_peak);
+    js.set("strength_records_Pa", r.curve.record_strength);  // the largest record: strength_Pa before session 7
     js.set("failure_strain", r.curve.failure_strain).set(comp ? "E_Pa" : "G_Pa", r.curve.modulus);
     if (comp) js.set("nu", r.curve.poisson_ratio);
     else js.set("sigma22_at_peak_Pa", r.sigma22_at_peak).set("pure_shear", t.pure_shear);

@@ -261,12 +261,28 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     const auto& ramp = r.stages[r.stages.size() - 2];
     const double factor = opt.path == compression ? 1.0 : sign;  // the monitor's stress from its column
     auto rising = [&](std::size_t i) { return factor * r.records.at(i, last.stress_column); };
+    // The strength: the largest stress of the last load at any step (the ramp's or after it).
+    // The other component is read at the last record up to that step: after it the cracking
+    // that ends the peak swings sigma22 too (the lattice's C2: -1.6 MPa on the next record,
+    // within 0.7 MPa of 0 up to the peak).
+    const auto& top = ramp.step_peak_stress > fin.step_peak_stress ? ramp : fin;
     std::size_t pk = ramp.first_record;
-    for (std::size_t i = ramp.first_record; i <= fin.last_record; ++i)
-        if (rising(i) > rising(pk)) pk = i;
-    r.strength = rising(pk);
+    for (std::size_t i = ramp.first_record; i <= fin.last_record; ++i) {
+        if (r.records.at(i, "step") <= static_cast<double>(top.step_peak_step)) pk = i;
+        r.record_strength = std::max(r.record_strength, rising(i));
+    }
+    r.strength = top.step_peak_stress;
     r.peak = {r.records.at(pk, "sigma22_Pa"), r.records.at(pk, "tau23_Pa")};
-    r.strain_at_peak = r.records.at(pk, last.strain_column);
+    switch (opt.path) {
+        case shear:
+        case path_b: r.peak.tau23 = r.strength; break;
+        case compression: r.peak.sigma22 = -r.strength; break;
+        case proportional:  // on the ray the ratio servo holds: the record's tau23 scaled with sigma22
+            if (rising(pk) != 0.0) r.peak.tau23 *= r.strength / rising(pk);
+            [[fallthrough]];
+        default: r.peak.sigma22 = sign * r.strength; break;
+    }
+    r.strain_at_peak = top.step_peak_strain + *offset;  // the monitor's strain counts from the ramp's start
     for (std::size_t i = pk + 1; i <= fin.last_record; ++i)
         if (rising(i) < (1.0 - opt.final_drop) * r.strength) {
             r.failure_strain = r.records.at(i, last.strain_column);
@@ -284,7 +300,7 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
             r.held.min = std::min(r.held.min, q), r.held.max = std::max(r.held.max, q);
         }
     }
-    r.peak_step = step0 + static_cast<std::int64_t>(r.records.at(pk, "step"));
+    r.peak_step = step0 + top.step_peak_step;
 
     const auto& ev = model.events().events();
     const std::span<const PairEvent<2>> mine(ev.data() + event0, ev.size() - event0);

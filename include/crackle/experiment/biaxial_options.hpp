@@ -4,7 +4,8 @@
 // loads), tension positive; tau23 is the edge shear stress (along y on those edges).
 //
 // Paths, and the strength each reports (the peak of the stress increased in the last stage,
-// with the other component as it was at that record; final failure: (1 - final_drop) x peak):
+// watched at every step, not only at records; the other component as it was at the last
+// record up to the peak; final failure: (1 - final_drop) x peak):
 //   tension (C1)      edges pulled apart along x, shear direction free      peak sigma22 > 0
 //   shear (C2)        edges driven along y, their normal motion fixed       peak tau23 (sigma22: the reaction)
 //   compression (C3)  two frictionless platens along x at constant speed    peak |sigma22|, sigma22 < 0
@@ -154,6 +155,7 @@ struct BiaxialResult {
     std::vector<protocol::StageResult> stages;
     Stress22 peak;            // the stress state at the strength (peak of the last stage)
     double strength = 0.0;    // Pa, the peak itself (|sigma22| or tau23, see strength_kind)
+    double record_strength = 0.0;  // Pa, the largest of the same stress on a record (<= strength)
     double strain_at_peak = 0.0, failure_strain = std::numeric_limits<double>::quiet_NaN();
     HeldBand held;
     bool failed = false;          // final failure reached in the last stage

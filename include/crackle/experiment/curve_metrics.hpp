@@ -3,7 +3,9 @@
 // failure strain (the first record after the peak below (1 - final_drop) x peak: the paper's
 // final failure, 20 % below peak) and the modulus (least-squares slope over the records before
 // the peak whose stress lies in [window.lo, window.hi] x peak) and, given a lateral strain,
-// Poisson's ratio over the same records.
+// Poisson's ratio over the same records. Given the load test's per-step peak (StepPeak, from
+// protocol::StageResult), the strength is that peak and the peak record the last one up to its
+// step: records sample a cracking RVE's stress too coarsely to find its peak.
 #include "crackle/core/error.hpp"
 #include "crackle/protocol/load_test_common.hpp"
 #include "crackle/protocol/record_table.hpp"
@@ -22,7 +24,8 @@ struct CurveColumns {
 };
 
 struct CurveMetrics {
-    double strength = 0.0;  // Pa, peak of the curve
+    double strength = 0.0;  // Pa, peak of the curve (the per-step peak when given)
+    double record_strength = 0.0;  // Pa, the largest record after arm_strain (<= strength)
     double strain_at_peak = 0.0;
     std::size_t peak_record = 0;
     bool failed = false;  // the curve dropped final_drop below its peak after it
@@ -34,9 +37,16 @@ struct CurveMetrics {
     protocol::WindowSelection window;
 };
 
+// The largest stress at any step of a stage: protocol::StageResult's step_peak_*.
+struct StepPeak {
+    double stress = -std::numeric_limits<double>::infinity();
+    double step = 0.0;  // as the table's "step" column
+    double strain = 0.0;
+};
+
 inline CurveMetrics curve_metrics(const protocol::RecordTable& t, const CurveColumns& c, double final_drop,
                                   const protocol::ElasticWindow& window, double quasi_static_threshold,
-                                  double arm_strain = 0.0) {
+                                  double arm_strain = 0.0, const StepPeak* step_peak = nullptr) {
     require_in_range("final_drop", final_drop, 1e-3, 0.999);
     protocol::validate(window, "curve");
     CurveMetrics m;
@@ -48,11 +58,8 @@ inline CurveMetrics curve_metrics(const protocol::RecordTable& t, const CurveCol
     for (std::size_t i = 0; i < t.size(); ++i)
         if (t.row(i)[ke] >= arm_strain && (!any || stress(i) > m.strength)) m.strength = stress(i), m.peak_record = i, any = true;
     m.strain_at_peak = t.row(m.peak_record)[ke];
-    for (std::size_t i = m.peak_record + 1; i < t.size(); ++i)
-        if (stress(i) < (1.0 - final_drop) * m.strength) {
-            m.failed = true, m.failure_record = i, m.failure_strain = t.row(i)[ke];
-            break;
-        }
+    m.record_strength = m.strength;
+    // The modulus window from the records' own peak (as before the per-step peak existed).
     protocol::ElasticWindow w = window;
     w.basis = protocol::ElasticWindowBasis::peak_stress;
     m.window = protocol::select_window(t, 0, m.peak_record, c.modulus_strain, c.stress, "kinetic_over_strain", w,
@@ -61,6 +68,17 @@ inline CurveMetrics curve_metrics(const protocol::RecordTable& t, const CurveCol
     m.modulus = m.fit.slope;
     if (!c.lateral_strain.empty())
         m.poisson_ratio = -protocol::fit_columns(t, m.window.rows, c.modulus_strain, c.lateral_strain).slope;
+    if (step_peak != nullptr && step_peak->stress > m.strength) {
+        const auto kt = t.index("step");
+        for (std::size_t i = 0; i < t.size() && t.row(i)[kt] <= step_peak->step; ++i)
+            if (t.row(i)[ke] >= arm_strain) m.peak_record = i;
+        m.strength = step_peak->stress, m.strain_at_peak = step_peak->strain;
+    }
+    for (std::size_t i = m.peak_record + 1; i < t.size(); ++i)
+        if (stress(i) < (1.0 - final_drop) * m.strength) {
+            m.failed = true, m.failure_record = i, m.failure_strain = t.row(i)[ke];
+            break;
+        }
     return m;
 }
 

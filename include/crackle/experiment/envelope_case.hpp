@@ -63,6 +63,7 @@ inline io::JsonSummary envelope_case_summary(const EnvelopeCaseRun& run) {
     io::JsonSummary js;
     run.point.to_summary(js);
     js.set("particles", r.particles).set("steps", r.steps).set("release_events", r.release_events);
+    js.set("strength_records_Pa", r.record_strength);  // the largest record (strength_Pa is the per-step peak)
     js.set("held_worst_relative", r.held.worst_relative()).set("interface_yields", r.at_end.interface_yields());
     js.set("wall_s", r.wall_seconds).set("complete", r.complete);
     std::string why;

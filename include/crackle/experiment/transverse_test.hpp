@@ -289,7 +289,9 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     if (r.interrupted) return r;
     r.density_scaled = model.time_step_report().density_scaled;
     r.max_mass_factor = model.time_step_report().max_mass_factor;
-    r.curve = curve_metrics(r.records, r.columns, opt.final_drop, opt.window, opt.quasi_static_threshold, arm);
+    const auto& stage = run.stages.back();
+    const StepPeak watched{stage.step_peak_stress, static_cast<double>(stage.step_peak_step), stage.step_peak_strain};
+    r.curve = curve_metrics(r.records, r.columns, opt.final_drop, opt.window, opt.quasi_static_threshold, arm, &watched);
     r.failed = r.curve.failed;
     r.complete = r.failed && r.target_reached;
     r.quasi_static = r.curve.window.quasi_static;
@@ -300,7 +302,8 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
         r.warnings.push_back(fmt::format("[{}] the modulus window is not quasi-static (kinetic/strain energy up to {:.3g} "
                                          "> {:.3g}, {} records): load slower", label, r.curve.window.max_energy_ratio,
                                          opt.quasi_static_threshold, r.curve.window.rows.size()));
-    r.peak_step = step0 + static_cast<std::int64_t>(r.records.at(r.curve.peak_record, "step"));
+    r.peak_step = step0 + static_cast<std::int64_t>(r.curve.strength == watched.stress
+                                                        ? watched.step : r.records.at(r.curve.peak_record, "step"));
     if (!comp) r.sigma22_at_peak = r.records.at(r.curve.peak_record, "sigma22_Pa");
     const auto& ev = model.events().events();
     const std::span<const PairEvent<2>> mine(ev.data() + damage.first_event(), ev.size() - damage.first_event());

@@ -11,7 +11,8 @@
 //
 // Stop rules, checked after every step: the monitor's strain reaches target_strain; its
 // stress reaches target_stress; (at records) the stress has stayed below stop_fraction x
-// its peak for post_peak_records records in a row; max_steps. A stage with a strain target
+// its peak for post_peak_records records in a row; max_steps. The peak is watched at every
+// step (StageResult::step_peak_*), not only at records. A stage with a strain target
 // has its step count estimated up front and refused when the estimate exceeds
 // options.step_limit; a stage without one runs at most max_steps (or step_limit) steps.
 // Nothing is printed: progress goes to options.on_progress, problems to result.warnings.
@@ -98,7 +99,7 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
     } at;
     auto save = [&] {
         io::ByteWriter out;
-        out.tag("load_test");
+        out.tag("load_test/2");  // 2: stage results carry the per-step peak
         out.put(opt.label);
         out.put(static_cast<std::uint64_t>(stages.size()));
         for (const auto& st : stages) out.put(st.name);
@@ -121,7 +122,7 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
             throw io::CheckpointError(
                 fmt::format("{}: {}; resume with the options the run started with", in.source(), what));
         };
-        in.expect_tag("load_test");
+        in.expect_tag("load_test/2");
         if (const auto l = in.take<std::string>(); l != opt.label) refuse(fmt::format("written by load test '{}'", l));
         if (in.take<std::uint64_t>() != stages.size()) refuse("another number of stages");
         for (const auto& st : stages)
@@ -210,8 +211,14 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
             opt.on_progress(lp);
         };
 
-        auto watch = [&] {  // peak and post-peak count on the record just taken
-            const double v = st.monitor.stress();
+        auto watch_step = [&](double v) {  // every step: the strength is the largest stress carried
+            if (v > sr.step_peak_stress)
+                sr.step_peak_stress = v, sr.step_peak_step = model.step_count() - step0,
+                sr.step_peak_strain = st.monitor.strain();
+        };
+        // At a record: its peak, and the post-peak count against it. (Below the record peak is
+        // below the per-step one too; the stop stays where it was before the per-step watch.)
+        auto watch = [&](double v) {
             const std::size_t row = table.size() - 1;
             if (row == sr.first_record || v > sr.peak_stress) sr.peak_stress = v, sr.peak_record = row;
             below = (rule.stop_fraction > 0.0 && sr.peak_stress > 0.0 && v < rule.stop_fraction * sr.peak_stress)
@@ -220,19 +227,22 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
         if (!resumed_here) {
             if (stage_index == 0) take();
             sr.first_record = table.size() - 1;
-            watch();
+            const double v = st.monitor.stress();
+            watch_step(v), watch(v);
         }
         bool interrupted = false;
         for (;;) {
             for (auto* l : loadings) l->before_step(model);
             model.step();
             ++s;
+            const double v = st.monitor.stress();
+            watch_step(v);
             const bool at_target = has_strain_target && st.monitor.strain() >= rule.target_strain;
-            const bool at_stress = has_stress_target && st.monitor.stress() >= rule.target_stress;
+            const bool at_stress = has_stress_target && v >= rule.target_stress;
             const bool at_limit = s >= limit;
             if (s % every == 0 || at_target || at_stress || at_limit) {
                 take();
-                watch();
+                watch(v);
                 report(s, false, StopReason::max_steps);
             }
             if (below >= rule.post_peak_records) { sr.stop = StopReason::post_peak; break; }

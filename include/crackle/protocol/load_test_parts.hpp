@@ -87,7 +87,15 @@ struct StageResult {
     bool target_reached = false;  // false: stopped by the step limit
     std::int64_t steps = 0, estimated_steps = 0;
     std::size_t first_record = 0, last_record = 0, peak_record = 0;  // rows of the table
-    double peak_stress = 0.0;  // of the monitor
+    double peak_stress = 0.0;  // of the monitor, the largest on a record
+    // The largest monitor stress at any step of the stage, records or not (>= peak_stress), with
+    // the step (as the "step" column: since the test began) and the monitor's strain there.
+    // Records are paced for the curve (a 63 um shear stage: 0.016 % strain apart), and the
+    // boundary stress of a cracking RVE rises and falls within far less: the largest record
+    // missed the peak by 4 % on a 30 um RVE in shear.
+    double step_peak_stress = -std::numeric_limits<double>::infinity();
+    std::int64_t step_peak_step = 0;
+    double step_peak_strain = 0.0;
 };
 
 struct LoadTestResult {

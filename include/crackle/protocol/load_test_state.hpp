@@ -31,14 +31,14 @@ template <class Out, class StageResult>
 void put_stage(Out& out, const StageResult& r) {
     out.put(r.name), out.put(r.stop), out.put(r.target_reached), out.put(r.steps), out.put(r.estimated_steps);
     for (const std::size_t v : {r.first_record, r.last_record, r.peak_record}) out.put(static_cast<std::uint64_t>(v));
-    out.put(r.peak_stress);
+    out.put(r.peak_stress), out.put(r.step_peak_stress), out.put(r.step_peak_step), out.put(r.step_peak_strain);
 }
 template <class In, class StageResult>
 void get_stage(In& in, StageResult& r) {
     in.get(r.name), in.get(r.stop), in.get(r.target_reached), in.get(r.steps), in.get(r.estimated_steps);
     for (std::size_t* v : {&r.first_record, &r.last_record, &r.peak_record})
         *v = static_cast<std::size_t>(in.template take<std::uint64_t>());
-    in.get(r.peak_stress);
+    in.get(r.peak_stress), in.get(r.step_peak_stress), in.get(r.step_peak_step), in.get(r.step_peak_strain);
 }
 template <class Out>
 void put_records(Out& out, const RecordTable& t) {
