@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "rve_convergence: %s; %zu bonds\n", examples::materials_text(spec).c_str(), rve.bonding.bonds);
         std::printf("kind,size_um,seed,particles,strain_per_transit,dt_factor,steps,wall_s,strength_MPa,strain_at_peak,"
                     "failure_strain,modulus_GPa,dt_s,density_scaled,max_mass_factor,crack_angle_peak_deg,release_events,complete,"
-                    "fast_per_transit,switch_strain,switch_by_damage,hold,calm_transits,holds,held_steps,forced_resumes\n");
+                    "fast_per_transit,switch_strain,switch_by_damage,hold,calm_transits,holds,held_steps,forced_resumes,"
+                    "record_strength_MPa\n");
         for (const auto& s : runs) {
             const auto colon = s.find(':');
             if (colon == std::string::npos) throw InvalidArgument(fmt::format("--runs {}: expected rate:dt_factor", s));
@@ -67,14 +68,14 @@ int main(int argc, char** argv) {
             auto model = rve.model;
             model.set_threads(threads);
             const auto r = experiment::run_transverse_test(model, t);
-            std::printf("%s,%g,%llu,%zu,%g,%g,%lld,%.1f,%.2f,%.5f,%.5f,%.3f,%.3g,%d,%.3g,%.1f,%zu,%d,%g,%.5f,%d,%d,%g,%lld,%lld,%lld\n", kind.c_str(), size_um,
-                        static_cast<unsigned long long>(seed), r.particles, t.strain_per_transit, t.dt_factor,
+            std::printf("%s,%g,%llu,%zu,%g,%g,%lld,%.1f,%.2f,%.5f,%.5f,%.3f,%.3g,%d,%.3g,%.1f,%zu,%d,%g,%.5f,%d,%d,%g,%lld,%lld,%lld,%.2f\n", kind.c_str(), size_um,
+                        static_cast<unsigned long long>(seed), r.particles, t.loading_rate(), t.dt_factor,
                         static_cast<long long>(r.steps), r.wall_seconds, r.curve.strength * 1e-6, r.curve.strain_at_peak,
                         r.curve.failure_strain, r.curve.modulus * 1e-9, r.dt, r.density_scaled ? 1 : 0,
                         r.max_mass_factor, r.band_at_peak.inclination_deg, r.release_events, r.complete ? 1 : 0,
                         t.adaptive.fast_per_transit, r.rate_switch.strain, r.rate_switch.by_damage ? 1 : 0, hold.enabled ? 1 : 0, hold.calm_transits,
                         static_cast<long long>(r.hold.holds), static_cast<long long>(r.hold.held_steps),
-                        static_cast<long long>(r.hold.forced_resumes));
+                        static_cast<long long>(r.hold.forced_resumes), r.curve.record_strength * 1e-6);
             for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
             std::fflush(stdout);
         }

@@ -97,6 +97,6 @@ TEST_CASE("damage hold: bad settings are refused by name") {
     bad.hold.max_hold_transits = 0.5;
     CHECK(message(bad).find("max_hold_transits") != std::string::npos);
     bad = t;
-    bad.adaptive.fast_per_transit = 10.0 * t.strain_per_transit;
+    bad.adaptive.fast_per_transit = 10.0 * t.loading_rate();
     CHECK(message(bad).find("exclusive") != std::string::npos);
 }

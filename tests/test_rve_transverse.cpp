@@ -343,6 +343,15 @@ TEST_CASE("rve test: bad settings are refused, naming the setting and the value"
     auto bad = t;
     bad.strain_per_transit = std::nan("");
     CHECK(message(bad).find("strain_per_transit") != std::string::npos);
+    bad.strain_per_transit = -1e-5;
+    CHECK(message(bad).find("-1e-05") != std::string::npos);
+    // 0 (the default) is each kind's converged rate; a set rate is used as given.
+    Test d;
+    CHECK(d.loading_rate() == 3.33e-5);
+    d.kind = experiment::TransverseKind::shear;
+    CHECK(d.loading_rate() == 1.11e-5);
+    d.strain_per_transit = 2e-4;
+    CHECK(d.loading_rate() == 2e-4);
     bad = t;
     bad.dt_factor = -1.0;
     CHECK(message(bad).find("dt_factor") != std::string::npos);

@@ -49,7 +49,8 @@ inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
     app.add_option("--porosity", o.porosity, "packing porosity (with --sigma0 0, 0.16 locks in a wall stress that breaks interfaces)")
         ->check(number_in(0.1, 0.3))->capture_default_str();
     app.add_option("--strain-per-transit", t.strain_per_transit,
-                   "loading rate once damage starts: strain per wave transit (docs/rve_experiments.md)")
+                   "loading rate (once damage starts, with --fast-per-transit): strain per wave transit; 0: the test's "
+                   "converged default, 3.33e-5 compression, 1.11e-5 shear (docs/rve_experiments.md)")
         ->check(number_in(1e-8, 1e-2))->capture_default_str();
     app.add_option("--fast-per-transit", t.adaptive.fast_per_transit,
                    "rate while the response is elastic (no damage yet); 0: constant rate")
@@ -181,7 +182,7 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     js.set("matrix_tensile_cracks", r.at_end[DamageType::matrix_crack_tension]);
     js.set("matrix_shear_cracks", r.at_end[DamageType::matrix_crack_shear]).set("fibre_breaks", r.at_end.fibre_breaks());
     js.set("particles", r.particles).set("fibres", rve.counts.fibres).set("steps", r.steps).set("dt_s", r.dt);
-    js.set("dt_factor", t.dt_factor).set("strain_per_transit", t.strain_per_transit);
+    js.set("dt_factor", t.dt_factor).set("strain_per_transit", t.loading_rate());
     js.set("fast_per_transit", t.adaptive.fast_per_transit).set("rate_switch_strain", r.rate_switch.strain);
     js.set("hold", t.hold.enabled).set("calm_transits", t.hold.calm_transits).set("holds", r.hold.holds);
     js.set("held_steps", r.hold.held_steps).set("forced_resumes", r.hold.forced_resumes);

@@ -61,11 +61,21 @@ namespace crackle::experiment {
 enum class TransverseKind : std::uint8_t { compression, shear };
 constexpr const char* to_string(TransverseKind k) { return k == TransverseKind::compression ? "compression" : "shear"; }
 
+// The loading rate each kind converges at, with dt_factor 1 (docs/rve_experiments.md, "Session
+// 7"): compression 3.33e-5 per transit (30 um: 1.2 % above 3x slower at half the step; the
+// envelope's 63 um C3: 0.3 % above 3x slower); shear needs 1.11e-5 (30 um RVE #1, strength
+// watched at every step: 3.33e-5 reads 3.1 % above 3x slower, 1.11e-5 1.1 % below 3x slower;
+// the envelope's 63 um C2 on records: 7 % and 1 %; the step moves it 0.1 %).
+constexpr double default_strain_per_transit(TransverseKind k) {
+    return k == TransverseKind::shear ? 1.11e-5 : 3.33e-5;
+}
+
 template <class M>
 struct TransverseTest {
     using Callback = typename StrainTriggers<M>::Callback;
     TransverseKind kind = TransverseKind::compression;
-    double strain_per_transit = 3.33e-5;  // with dt_factor 1: within 1.2 % of 3x slower at half the step (30 um; docs/rve_experiments.md)
+    double strain_per_transit = 0.0;   // 0: default_strain_per_transit(kind)
+    double loading_rate() const { return strain_per_transit > 0.0 ? strain_per_transit : default_strain_per_transit(kind); }
     AdaptiveRate adaptive{};           // fast while elastic (experiment/rate_control.hpp); off by default
     DamageHoldOptions hold{};          // stop the boundary while pairs break (experiment/damage_hold.hpp)
     double dt_factor = 1.0;            // dt = dt_factor x critical (density scaling above 0.8; at 2 the masses x6.25 load it faster)
@@ -130,14 +140,14 @@ struct TransverseResult {
 
 namespace detail {
 inline void validate(const auto& o) {
-    require_positive("strain_per_transit", o.strain_per_transit);
+    require_non_negative("strain_per_transit (0: the kind's default)", o.strain_per_transit);
     require_in_range("dt_factor", o.dt_factor, 1e-3, 10.0);
     require_in_range("damping", o.damping, 0.0, 1.0);
     require_positive("wave_modulus (Pa)", o.wave_modulus);
     require_positive("release_per_transit", o.release_per_transit);
     validate(o.adaptive);
     validate(o.hold);
-    if (o.hold.enabled && o.adaptive.enabled(o.strain_per_transit))
+    if (o.hold.enabled && o.adaptive.enabled(o.loading_rate()))
         throw InvalidArgument("transverse test: the adaptive rate and the damage hold are exclusive; set one");
     require_in_range("final_drop", o.final_drop, 1e-3, 0.999);
     require_non_negative("arm_strain", o.arm_strain);
@@ -200,10 +210,10 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
         edges->drive_normal(0.0);  // never free; the servo takes it over when pure_shear
     }
     r.transit_time = r.loaded_length / r.wave_speed;
-    r.strain_rate = opt.strain_per_transit / r.transit_time;
+    r.strain_rate = opt.loading_rate() / r.transit_time;
     r.boundary_velocity = 0.5 * r.strain_rate * r.loaded_length;
-    const bool adaptive = opt.adaptive.enabled(opt.strain_per_transit);
-    if (adaptive) r.fast_velocity = r.boundary_velocity * opt.adaptive.fast_per_transit / opt.strain_per_transit;
+    const bool adaptive = opt.adaptive.enabled(opt.loading_rate());
+    if (adaptive) r.fast_velocity = r.boundary_velocity * opt.adaptive.fast_per_transit / opt.loading_rate();
     auto set_speed = [&](double v) {
         if (comp) platens->set_wall_speed(v);
         else edges->drive_shear(v);
