@@ -51,7 +51,7 @@ inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
     app.add_option("--strain-per-transit", t.strain_per_transit,
                    "loading rate (once damage starts, with --fast-per-transit): strain per wave transit; 0: the test's "
                    "converged default, 3.33e-5 compression, 1.11e-5 shear (docs/rve_experiments.md)")
-        ->check(number_in(1e-8, 1e-2))->capture_default_str();
+        ->check(number_in(0.0, 1e-2))->capture_default_str();
     app.add_option("--fast-per-transit", t.adaptive.fast_per_transit,
                    "rate while the response is elastic (no damage yet); 0: constant rate")
         ->check(number_in(0.0, 1e-2))->capture_default_str();
