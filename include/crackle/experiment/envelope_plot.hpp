@@ -45,15 +45,22 @@ inline io::LinePlot envelope_plot(std::span<const EnvelopePoint> pts, std::span<
          [](const EnvelopePoint& p) { return p.path == BiaxialPath::path_b; }, "#0072b2", hollow},
         {"DEM proportional", [](const EnvelopePoint& p) { return p.path == BiaxialPath::proportional; }, "#009e73", !hollow},
     };
+    double top = 0.0;  // MPa, the highest curve or point
+    for (const auto& r : rows)
+        for (const auto& v : {r.hashin, r.puck_paper, r.puck_search})
+            if (v && std::isfinite(*v)) top = std::max(top, *v * 1e-6);
     for (const auto& k : kinds) {
         std::vector<double> x, y;
         for (const auto& p : pts)
             if (p.complete && k.is(p) && (p.end == StrengthEnd::strain_cap) == k.bound)
-                x.push_back(p.sigma22 * 1e-6), y.push_back(p.tau23 * 1e-6);
+                x.push_back(p.sigma22 * 1e-6), y.push_back(p.tau23 * 1e-6), top = std::max(top, p.tau23 * 1e-6);
         if (!x.empty())
             plot.add_series(k.name, x, y,
                             {.colour = k.colour, .line_width = 0.0, .markers = true, .marker_radius = 4.5, .hollow = k.bound});
     }
+    // Headroom above the data for the legend (seven rows, a third of the height): in the data's
+    // own range every corner held a curve, and the legend hid Hashin's lower-left branch.
+    if (top > 0.0) plot.ylim(0.0, 1.5 * top);
     return plot;
 }
 
