@@ -51,6 +51,13 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
     CHECK(rel_diff(r.strength, 120e6) <= 0.05);  // scatter of a 370-disc sample's peak
     CHECK(r.cohesion == doctest::Approx(39.7e6).epsilon(2e-3));
     CHECK(r.strength_line.slope > 0.0);  // Fig 7: strength rises with bond strength
+    // The fit reads each run's largest record; the peak at any step is reported beside it.
+    for (const auto& e : r.evaluations)
+        if (e.stage == protocol::CalibrationStage::strength) {
+            CHECK(e.result.peak_stress_any_step >= e.result.peak_stress);
+            MESSAGE("bond strength " << e.material.tensile_strength * 1e-6 << " MPa: peak " << e.result.peak_stress * 1e-6
+                                     << " on records, " << e.result.peak_stress_any_step * 1e-6 << " at any step");
+        }
     CHECK(r.all_quasi_static);
     // G of an isotropic solid would be E / 2(1 + nu) = 1.239 GPa; a 370-disc sample is
     // anisotropic by tens of % (this one: G about 19 % above).

@@ -253,9 +253,10 @@ inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOpt
         m.set_bond_strength(s);
         const auto label = fmt::format("strength_{:02d}", res.evaluations.size());
         auto r = compression_test(pk, m, o.strength, label);
-        detail::log(o, fmt::format("{}: bond strength {:.4g} MPa -> peak {:.4g} MPa at axial strain {:.3e} ({}, {:.1f} s)",
-                                   label, s * 1e-6, r.peak_stress * 1e-6, r.peak_axial_strain, to_string(r.stop),
-                                   r.wall_seconds));
+        detail::log(o, fmt::format("{}: bond strength {:.4g} MPa -> peak {:.4g} MPa at axial strain {:.3e} (at any "
+                                   "step {:.4g}; {}, {:.1f} s)",
+                                   label, s * 1e-6, r.peak_stress * 1e-6, r.peak_axial_strain,
+                                   r.peak_stress_any_step * 1e-6, to_string(r.stop), r.wall_seconds));
         const double peak = r.peak_stress;
         res.evaluations.push_back({CalibrationStage::strength, m, std::move(r)});
         return peak;

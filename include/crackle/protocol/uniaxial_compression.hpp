@@ -92,7 +92,8 @@ struct CompressionResult : SingleStageReport {
     double poisson_ratio = std::numeric_limits<double>::quiet_NaN();
     LinearFit stress_fit;   // stress against axial strain over the window
     LinearFit lateral_fit;  // lateral against axial strain over the window
-    double peak_stress = 0.0;          // Pa
+    double peak_stress = 0.0;          // Pa, the largest record (what calibration fits)
+    double peak_stress_any_step = 0.0; // Pa, the largest at any step (>= peak_stress; for comparison)
     double peak_axial_strain = 0.0;    // interior axial strain at the peak
     double peak_platen_strain = 0.0;
     double final_axial_strain = 0.0;
@@ -151,6 +152,7 @@ public:
         res.records = records(t);
         const auto& peak = res.records[run.stage().peak_record];
         res.peak_stress = peak.stress;
+        res.peak_stress_any_step = run.stage().step_peak_stress;
         res.peak_axial_strain = peak.axial_strain;
         res.peak_platen_strain = peak.platen_strain;
         res.broken_pairs = res.records.back().broken_pairs;
@@ -201,6 +203,7 @@ inline void add_to_summary(io::JsonSummary& s, const CompressionResult& r) {
         .set("E_fit_r2", r.stress_fit.r2)
         .set("nu_fit_r2", r.lateral_fit.r2)
         .set("peak_stress_Pa", r.peak_stress)
+        .set("peak_stress_any_step_Pa", r.peak_stress_any_step)
         .set("peak_axial_strain", r.peak_axial_strain)
         .set("peak_platen_strain", r.peak_platen_strain)
         .set("final_axial_strain", r.final_axial_strain)
