@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
     examples::CommonOptions c{.out = "out/calibrate"};
     std::string material = "matrix";
     double size_um = 63.0, target_E = NAN, target_nu = NAN, target_strength = NAN, tolerance = 0.005;
-    int samples = 1;
+    int samples = 1, concurrent_tests = 0;
     std::vector<double> bracket{2.0, 4.0};
     double elastic_rate = 0.0, strength_rate = 0.0, dt_factor = 2.0, sigma0 = 1e6, probe_strain = 1e-5, probe_relax = 1e-6;
     bool consistent = false, no_strength = false, no_comparison = false;
@@ -59,6 +59,10 @@ int main(int argc, char** argv) {
                                                      "sample of --size-um and --seed (convergence over seeds)")
         ->check(CLI::ExistingFile)
         ->excludes(samples_opt);
+    app.add_option("--concurrent-tests", concurrent_tests, "independent tests (probes, comparison tests, strength "
+                                                           "points) run side by side, sharing --threads; 0: one per "
+                                                           "thread. The results do not depend on it")
+        ->check(CLI::Range(0, 1024))->capture_default_str();
     examples::add_common_options(app, c);
     return examples::run_main(argc, argv, app, [&] {
         const auto t0 = std::chrono::steady_clock::now();
@@ -82,6 +86,7 @@ int main(int argc, char** argv) {
         o.strength.strain_rate = strength_rate;
         o.elastic.dt_factor = o.shear.dt_factor = o.strength.dt_factor = dt_factor;
         o.threads = c.threads;
+        o.concurrent_tests = concurrent_tests > 0 ? concurrent_tests : c.threads;
         o.installed_stress = sigma0;
         o.probe.strain = probe_strain;
         o.probe.relax_ratio = probe_relax;
@@ -108,7 +113,7 @@ int main(int argc, char** argv) {
         if (!check_file.empty()) {
             const auto m = specimen::read_parameters_json(check_file, matrix ? specimen::BondedMaterial{} : specimen::fibre_material());
             const auto sample = protocol::calibration_sample(packing, density, o);  // the calibration's own sample
-            const auto p = protocol::elastic_probe(sample, m, o.probe, o.probe_dt_factor);
+            const auto p = protocol::elastic_probe(sample, m, o.probe, o.probe_dt_factor, o.concurrent_tests);
             fmt::print("{} on seed {}: E {:.5g} GPa ({:+.2f} %), nu {:.5f} ({:+.2f} %), C11 {:.4g} C22 {:.4g} C12 {:.4g} C66 {:.4g} "
                        "GPa; {:.1f} s\n", check_file, c.seed, p.E * 1e-9, 100 * (p.E / o.targets.youngs_modulus - 1), p.nu,
                        100 * (p.nu / o.targets.poisson_ratio - 1), p.tangent.C11 * 1e-9, p.tangent.C22 * 1e-9,

@@ -24,6 +24,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
 
 using namespace crackle;
 using crackle::test::rel_diff;
@@ -112,4 +115,33 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
     const auto a2 = protocol::compression_test(two, r.material, load, "threads2");
     CHECK(a1.youngs_modulus == a2.youngs_modulus);
     CHECK(a1.poisson_ratio == a2.poisson_ratio);
+
+    // Tests side by side (probes, comparison tests, strength points: two at a time on one
+    // thread each): the same calibration to the bit, its evaluations in the same order, and
+    // every test logged once. (One thread each: a test binary keeps libgomp's spinning wait
+    // policy, under which 2-thread steps of this small sample crawl on a busy machine; the
+    // examples switch to the passive policy, examples/support/run.hpp.)
+    auto side = o;
+    side.concurrent_tests = 2;
+    std::vector<std::string> lines;
+    side.log = [&](std::string_view l) { lines.emplace_back(l); };
+    const auto c = protocol::calibrate(pk, 1200.0, side);
+    CHECK(c.material.contact_stiffness_ratio == r.material.contact_stiffness_ratio);
+    CHECK(c.material.contact_modulus == r.material.contact_modulus);
+    CHECK(c.material.tensile_strength == r.material.tensile_strength);
+    CHECK(c.E == r.E);
+    CHECK(c.nu == r.nu);
+    CHECK(c.G == r.G);
+    CHECK(c.platen.youngs_modulus == r.platen.youngs_modulus);
+    CHECK(c.strength == r.strength);
+    REQUIRE(c.evaluations.size() == r.evaluations.size());
+    for (std::size_t k = 0; k < r.evaluations.size(); ++k) {
+        CAPTURE(k);
+        CHECK(c.evaluations[k].stage == r.evaluations[k].stage);
+        CHECK(c.evaluations[k].material.tensile_strength == r.evaluations[k].material.tensile_strength);
+        CHECK(c.evaluations[k].result.peak_stress == r.evaluations[k].result.peak_stress);
+        CHECK(c.evaluations[k].result.poisson_ratio == r.evaluations[k].result.poisson_ratio);
+    }
+    CHECK(lines.size() == c.evaluations.size() + 1);  // and the G comparison line
+    MESSAGE("side by side: " << c.wall_seconds << " s against " << r.wall_seconds << " s one after another");
 }

@@ -54,6 +54,14 @@ TEST_CASE("homogeneous strain: a hex lattice gives the closed-form stiffness ten
     CHECK(rel_diff(c.secant_C22_tension, c.secant_C22_compression) < 1e-3);
     // The interior follows the applied strain.
     CHECK(std::abs(c.probes[4].strain(0, 1) - 0.5e-5) < 0.02 * 0.5e-5);
+    // The seven probes side by side: the same constants to the bit.
+    const auto side = protocol::tangent_stiffness(m, {.strain = 1e-5}, 3);
+    CHECK(side.C11 == c.C11);
+    CHECK(side.C22 == c.C22);
+    CHECK(side.C12 == c.C12);
+    CHECK(side.C66 == c.C66);
+    REQUIRE(side.probes.size() == c.probes.size());
+    for (std::size_t k = 0; k < c.probes.size(); ++k) CHECK(side.probes[k].relax_steps == c.probes[k].relax_steps);
 }
 
 // The G_m gap of issue 8, in small: a bonded packing with the calibrated micro-parameters

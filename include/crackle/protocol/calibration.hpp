@@ -32,6 +32,7 @@
 // Samples and single tests: protocol/calibration_sample.hpp. The library never prints:
 // progress goes to CalibrationOptions::log, warnings into the result.
 #include "crackle/core/error.hpp"
+#include "crackle/core/task_pool.hpp"
 #include "crackle/law/mohr_coulomb.hpp"
 #include "crackle/materials/paper.hpp"
 #include "crackle/numeric/root_finding.hpp"
@@ -45,6 +46,8 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <mutex>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -85,8 +88,13 @@ struct CalibrationOptions {
     int max_strength_iterations = 2;   // extra fit + verify rounds
     double first_bond_strength = 0.0;  // σ̄c of the first strength run; 0: 0.6 x target strength
     double damping = 0.7;
-    int threads = 1;
-    std::function<void(std::string_view)> log{};  // one line per test; empty: silent
+    int threads = 1;               // in all: tests side by side share them (concurrent_tests)
+    // Tests that do not depend on each other's results run this many at a time, each on an
+    // equal share of `threads` (core/task_pool.hpp): the seven probes of each elastic evaluation;
+    // direct shear, the platen test and the first strength run; the strength_factors runs. The
+    // results and the evaluations' order do not depend on it (each test is its own model).
+    int concurrent_tests = 1;
+    std::function<void(std::string_view)> log{};  // one line per test; empty: silent; called from one thread at a time
     std::filesystem::path run_dir{};  // CSV of every run here when set
 };
 
@@ -138,6 +146,8 @@ inline void check(const CalibrationOptions& o) {
     require_in_range("calibration tolerance", o.tolerance, 1e-6, 0.2);
     require_in_range("calibration strength_tolerance", o.strength_tolerance, 1e-6, 0.5);
     require_non_negative("calibration installed_stress (Pa)", o.installed_stress);
+    if (o.threads < 1) throw_invalid("calibration threads", o.threads, "must be >= 1");
+    if (o.concurrent_tests < 1) throw_invalid("calibration concurrent_tests", o.concurrent_tests, "must be >= 1");
     if (!(0.0 < o.alpha_min && o.alpha_min <= o.alpha_lo && o.alpha_lo < o.alpha_hi && o.alpha_hi <= o.alpha_max))
         throw InvalidArgument(fmt::format("calibration: need 0 < alpha_min <= alpha_lo < alpha_hi <= alpha_max, got "
                                           "{} {} {} {}", o.alpha_min, o.alpha_lo, o.alpha_hi, o.alpha_max));
@@ -161,9 +171,37 @@ inline CalibrationSample calibration_sample(const specimen::Packing& packed, dou
 
 namespace detail {
 inline void log(const CalibrationOptions& o, std::string_view line) {
-    if (o.log) o.log(line);
+    static std::mutex one_line_at_a_time;  // tests side by side log as they finish
+    if (!o.log) return;
+    const std::scoped_lock lock(one_line_at_a_time);
+    o.log(line);
 }
 inline bool within(double v, double target, double tol) { return std::abs(v / target - 1.0) <= tol; }
+
+// The sample with its tests' models on `threads` threads (the tests give the same bits on any).
+inline CalibrationSample on_threads(const CalibrationSample& s, int threads) {
+    auto c = s;
+    c.bonding.threads = threads;
+    return c;
+}
+
+// One strength test: compression to failure of `m` at bond strength `s`, logged; `index` is its
+// place in CalibrationResult::evaluations (its label and CSV name), fixed before it runs so that
+// tests side by side are named as they would be one after another.
+inline Evaluation strength_run(const CalibrationSample& pk, const CalibrationOptions& o, specimen::BondedMaterial m,
+                               double s, std::size_t index, int threads) {
+    m.set_bond_strength(s);
+    const auto label = fmt::format("strength_{:02d}", index);
+    auto r = compression_test(on_threads(pk, threads), m, o.strength, label);
+    log(o, fmt::format("{}: bond strength {:.4g} MPa -> peak {:.4g} MPa at axial strain {:.3e} (at any step {:.4g}; {}, "
+                       "{:.1f} s)",
+                       label, s * 1e-6, r.peak_stress * 1e-6, r.peak_axial_strain, r.peak_stress_any_step * 1e-6,
+                       to_string(r.stop), r.wall_seconds));
+    return {CalibrationStage::strength, m, std::move(r)};
+}
+inline double first_bond_strength(const CalibrationOptions& o) {
+    return o.first_bond_strength > 0.0 ? o.first_bond_strength : 0.6 * o.targets.strength;
+}
 }  // namespace detail
 
 // Steps 1-2: α for ν, then E_c for E, on the mean over the samples (one, or several seeds of
@@ -175,7 +213,7 @@ inline void calibrate_elastic(std::span<const CalibrationSample> pk, double dens
     auto m = first_material(o, density);
     auto run = [&](const specimen::BondedMaterial& mp, CalibrationStage stage) -> const CompressionResult& {
         const auto label = fmt::format("{}_{:02d}", to_string(stage), res.evaluations.size());
-        const auto p = elastic_probe(pk, mp, o.probe, o.probe_dt_factor, &res.per_sample);
+        const auto p = elastic_probe(pk, mp, o.probe, o.probe_dt_factor, &res.per_sample, o.concurrent_tests);
         CompressionResult r;
         r.youngs_modulus = p.E, r.poisson_ratio = p.nu, r.steps = p.steps, r.wall_seconds = p.wall_seconds;
         r.quasi_static = true;  // static: each probe is relaxed to o.probe.relax_ratio
@@ -246,28 +284,31 @@ inline void calibrate_elastic(const CalibrationSample& pk, double density, const
 
 // Step 4: strength against bond strength, a line, its root, verification runs; throws
 // CalibrationError when the verified strength misses the target by more than the tolerance.
-inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOptions& o, CalibrationResult& res) {
+// `first`: the run at detail::first_bond_strength(o) when the caller already has it (calibrate
+// runs it beside the comparison tests).
+inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOptions& o, CalibrationResult& res,
+                               std::optional<Evaluation> first = std::nullopt) {
     const double Y = require_positive("target strength (Pa)", o.targets.strength);
-    auto m = res.material;
-    auto run = [&](double s) {
-        m.set_bond_strength(s);
-        const auto label = fmt::format("strength_{:02d}", res.evaluations.size());
-        auto r = compression_test(pk, m, o.strength, label);
-        detail::log(o, fmt::format("{}: bond strength {:.4g} MPa -> peak {:.4g} MPa at axial strain {:.3e} (at any "
-                                   "step {:.4g}; {}, {:.1f} s)",
-                                   label, s * 1e-6, r.peak_stress * 1e-6, r.peak_axial_strain,
-                                   r.peak_stress_any_step * 1e-6, to_string(r.stop), r.wall_seconds));
-        const double peak = r.peak_stress;
-        res.evaluations.push_back({CalibrationStage::strength, m, std::move(r)});
-        return peak;
+    const auto m = res.material;
+    const auto run = [&](double s) {
+        res.evaluations.push_back(detail::strength_run(pk, o, m, s, res.evaluations.size(), o.threads));
+        return res.evaluations.back().result.peak_stress;
     };
-    const double s0 = o.first_bond_strength > 0.0 ? o.first_bond_strength : 0.6 * Y;
-    const double y0 = run(s0);
+    const double s0 = detail::first_bond_strength(o);
+    if (!first) first = detail::strength_run(pk, o, m, s0, res.evaluations.size(), o.threads);
+    const double y0 = first->result.peak_stress;
+    res.evaluations.push_back(std::move(*first));
     if (!(y0 > 0.0))
         throw CalibrationError(fmt::format("calibration: the first strength run (bond strength {:.4g} MPa) carried "
                                            "no load (peak {} Pa)", s0 * 1e-6, y0), res);
     const double guess = s0 * Y / y0;  // through the origin first
-    for (const double f : o.strength_factors) run(f * guess);
+    const auto& factors = o.strength_factors;
+    const auto share = share_threads(factors.size(), o.concurrent_tests, o.threads);
+    const std::size_t n0 = res.evaluations.size();
+    auto spread = run_jobs(factors.size(), share.workers, [&](std::size_t k) {
+        return detail::strength_run(pk, o, m, factors[k] * guess, n0 + k, share.threads_per_job);
+    });
+    for (auto& e : spread) res.evaluations.push_back(std::move(e));
     std::vector<double> xs, ys;
     for (const auto& e : res.evaluations)
         if (e.stage == CalibrationStage::strength) xs.push_back(e.material.tensile_strength), ys.push_back(e.result.peak_stress);
@@ -320,10 +361,38 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     calibrate_elastic(samples, density, o, res);
     res.G_probe = res.tangent.C66;  // the last probe is the calibrated parameters'
     res.G_isotropic = res.E / (2.0 * (1.0 + res.nu));
+    // Direct shear, the platen test and the first strength run need only the elastic result.
+    const bool strength = std::isfinite(o.targets.strength);
+    if (strength) require_positive("target strength (Pa)", o.targets.strength);
+    struct SideBySide {
+        std::optional<ShearResult> shear;
+        std::optional<CompressionResult> platen;
+        std::optional<Evaluation> strength;
+    };
+    enum class Job { shear, platen, first_strength };
+    std::vector<Job> jobs;
+    if (o.comparison_tests) jobs.push_back(Job::shear), jobs.push_back(Job::platen);
+    if (strength) jobs.push_back(Job::first_strength);
+    const auto share = share_threads(jobs.size(), o.concurrent_tests, o.threads);
+    const std::size_t first_strength_index = res.evaluations.size();
+    auto done = run_jobs(jobs.size(), share.workers, [&](std::size_t k) {
+        SideBySide r;
+        const auto sample = detail::on_threads(pk, share.threads_per_job);
+        if (jobs[k] == Job::shear) r.shear = shear_test(sample, res.material, o.shear, "shear");
+        if (jobs[k] == Job::platen) r.platen = compression_test(sample, res.material, o.elastic, "platen");
+        if (jobs[k] == Job::first_strength)
+            r.strength = detail::strength_run(pk, o, res.material, detail::first_bond_strength(o), first_strength_index,
+                                              share.threads_per_job);
+        return r;
+    });
+    std::optional<Evaluation> first_strength;
+    for (auto& d : done) {
+        if (d.shear) res.shear = std::move(*d.shear);
+        if (d.platen) res.platen = std::move(*d.platen);
+        if (d.strength) first_strength = std::move(d.strength);
+    }
     if (o.comparison_tests) {
-        res.shear = shear_test(pk, res.material, o.shear, "shear");
         res.G = res.shear.shear_modulus;
-        res.platen = compression_test(pk, res.material, o.elastic, "platen");
         res.bonds = res.platen.bonds;
         res.all_quasi_static = res.all_quasi_static && res.shear.quasi_static && res.platen.quasi_static;
         detail::log(o, fmt::format("G: direct shear {:.4g} GPa, probe C66 {:.4g} GPa, E/(2(1+nu)) {:.4g} GPa; platen "
@@ -332,8 +401,8 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     } else {
         res.bonds = make_calibration_specimen(pk, res.material).pair_set<law::ParallelBond>().active_count();
     }
-    if (std::isfinite(o.targets.strength)) {
-        calibrate_strength(pk, o, res);
+    if (strength) {
+        calibrate_strength(pk, o, res, std::move(first_strength));
         res.cohesion = law::mohr_coulomb_cohesion(o.targets.strength, materials::interface_friction_angle);
     }
     if (!res.all_quasi_static)

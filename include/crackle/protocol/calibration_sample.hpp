@@ -147,13 +147,14 @@ struct ElasticProbe {
     double wall_seconds = 0.0;
 };
 
+// `workers`: probes run side by side (tangent_stiffness), sharing the sample's threads.
 inline ElasticProbe elastic_probe(const CalibrationSample& s, const specimen::BondedMaterial& m,
-                                  const HomogeneousStrainOptions& o, double dt_factor) {
+                                  const HomogeneousStrainOptions& o, double dt_factor, int workers = 1) {
     const auto t0 = std::chrono::steady_clock::now();
     auto model = make_calibration_specimen(s, m);
     detail::set_step(model, dt_factor);
     ElasticProbe r;
-    r.tangent = tangent_stiffness(model, o);
+    r.tangent = tangent_stiffness(model, o, workers);
     const auto& t = r.tangent;
     const auto iso = t.isotropic_part();
     r.E = iso.E, r.nu = iso.nu;
@@ -167,14 +168,14 @@ inline ElasticProbe elastic_probe(const CalibrationSample& s, const specimen::Bo
 // calibration on it meets the targets on average, not on one seed; `each` gets every sample's.
 inline ElasticProbe elastic_probe(std::span<const CalibrationSample> samples, const specimen::BondedMaterial& m,
                                   const HomogeneousStrainOptions& o, double dt_factor,
-                                  std::vector<ElasticProbe>* each = nullptr) {
+                                  std::vector<ElasticProbe>* each = nullptr, int workers = 1) {
     if (samples.empty()) throw InvalidArgument("elastic_probe: no samples");
     ElasticProbe mean{0.0, 0.0, 0.0, {}, 0, 0.0};
     mean.tangent.C11 = mean.tangent.C22 = mean.tangent.C12 = mean.tangent.C66 = 0.0;
     if (each) each->clear();
     const double w = 1.0 / static_cast<double>(samples.size());
     for (const auto& s : samples) {
-        const auto p = elastic_probe(s, m, o, dt_factor);
+        const auto p = elastic_probe(s, m, o, dt_factor, workers);
         mean.E += w * p.E, mean.nu += w * p.nu, mean.G += w * p.G;
         mean.tangent.C11 += w * p.tangent.C11, mean.tangent.C22 += w * p.tangent.C22;
         mean.tangent.C12 += w * p.tangent.C12, mean.tangent.C66 += w * p.tangent.C66;

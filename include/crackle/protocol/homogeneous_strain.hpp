@@ -12,6 +12,7 @@
 //   auto c = protocol::tangent_stiffness(model, {.strain = 1e-5});   // model: dt set, unloaded
 //   c.C11, c.C22, c.C12, c.C66, c.youngs_x, c.poisson_xy, c.isotropy_error()
 #include "crackle/core/error.hpp"
+#include "crackle/core/task_pool.hpp"
 #include "crackle/measure/strain.hpp"
 #include "crackle/measure/stress.hpp"
 #include "crackle/specimen/radius_expansion.hpp"
@@ -122,9 +123,11 @@ StrainProbe probe_strain(M model, const measure::Tensor<2>& H, const Homogeneous
     return r;
 }
 
-// The tangent constants at zero strain (central differences of +-e probes).
+// The tangent constants at zero strain (central differences of +-e probes). The seven probes
+// (zero strain first) are independent copies of `model`: up to `workers` run at a time
+// (core/task_pool.hpp), sharing the model's threads; the result does not depend on `workers`.
 template <class M>
-TangentStiffness tangent_stiffness(const M& model, const HomogeneousStrainOptions& o = {}) {
+TangentStiffness tangent_stiffness(const M& model, const HomogeneousStrainOptions& o = {}, int workers = 1) {
     if (!(std::isfinite(o.strain) && o.strain > 0.0 && o.strain <= 1e-2))
         throw_invalid("homogeneous strain amplitude", o.strain, "must lie in (0, 1e-2]");
     if (o.ramp_steps < 1) throw_invalid("homogeneous strain ramp_steps", o.ramp_steps, "must be >= 1");
@@ -134,13 +137,18 @@ TangentStiffness tangent_stiffness(const M& model, const HomogeneousStrainOption
     if (!(model.dt() > 0.0)) throw InvalidArgument("tangent_stiffness: no time step set on the model");
     const double e = o.strain;
     using T = measure::Tensor<2>;
-    const T zero = probe_strain(model, T::Zero(), o).stress;
-    TangentStiffness t;
-    const T grads[6] = {T{{e, 0}, {0, 0}}, T{{-e, 0}, {0, 0}}, T{{0, 0}, {0, e}},
+    const T grads[7] = {T::Zero(),         T{{e, 0}, {0, 0}},  T{{-e, 0}, {0, 0}}, T{{0, 0}, {0, e}},
                         T{{0, 0}, {0, -e}}, T{{0, e}, {0, 0}}, T{{0, -e}, {0, 0}}};  // last two: simple shear
-    for (const auto& H : grads) {
-        t.probes.push_back(probe_strain(model, H, o));
-        t.probes.back().stress -= zero;
+    const auto share = share_threads(7, workers, model.threads());
+    auto probes = run_jobs(7, share.workers, [&](std::size_t k) {
+        M copy = model;
+        copy.set_threads(share.threads_per_job);
+        return probe_strain(std::move(copy), grads[k], o);
+    });
+    TangentStiffness t;
+    for (std::size_t k = 1; k < probes.size(); ++k) {
+        t.probes.push_back(std::move(probes[k]));
+        t.probes.back().stress -= probes[0].stress;
     }
     const auto d = [&](int k) { return T((t.probes[k].stress - t.probes[k + 1].stress) / (2.0 * e)); };
     const T cx = d(0), cy = d(2), cs = d(4);
