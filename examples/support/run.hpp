@@ -7,6 +7,8 @@
 #include "checkpoint.hpp"
 #include "png.hpp"
 
+#include "crackle/engine/threads.hpp"
+#include "crackle/engine/wait_policy.hpp"
 #include "crackle/io/run_folder.hpp"
 
 #include <CLI/CLI.hpp>
@@ -17,6 +19,7 @@
 #include <exception>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -24,16 +27,17 @@
 
 namespace examples {
 
-// libgomp reads OMP_WAIT_POLICY and GOMP_SPINCOUNT once, when it is loaded, and by default
-// spins its idle threads for up to 300k iterations: on a machine with more busy threads than
-// cores two threads then run ten times slower than one (docs/reliability.md). So unless the
-// user chose a policy, the program sets OMP_WAIT_POLICY=passive and re-executes itself once,
-// before any thread exists; the variable it sets is also the guard against a second exec.
+// libgomp reads OMP_WAIT_POLICY and GOMP_SPINCOUNT once, when it is loaded, and its default
+// (300k spins) collapses two threads on a busy machine, while passive waiting (no spin) costs
+// an idle machine most of its second thread (docs/reliability.md). So unless the user chose,
+// the program measures how busy the cores are for 0.1 s, sets the policy for that
+// (crackle::wait_policy_for) and re-executes itself once, before any thread exists; the
+// variable it sets is also the guard against a second exec (and sweep cases inherit it).
 // Returns only when no re-exec was needed or it failed (the run then goes on as it is).
 // The process's own command line (/proc/self/cmdline) is what gets re-executed, not the argv
 // run_main was given: a sweep case parses a rebuilt argv without the hidden case flag (and
 // without the null entry execv needs), and re-executing that would start the driver instead.
-inline void ensure_passive_wait_policy() {
+inline void ensure_wait_policy() {
     if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
     std::ifstream in("/proc/self/cmdline", std::ios::binary);
     std::vector<std::string> words;
@@ -42,7 +46,12 @@ inline void ensure_passive_wait_policy() {
     std::vector<char*> argv;
     for (auto& w : words) argv.push_back(w.data());
     argv.push_back(nullptr);
-    if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+    const double busy = crackle::busy_cores();
+    const unsigned hw = std::thread::hardware_concurrency();
+    const auto policy = busy < 0.0 ? crackle::WaitPolicy{"OMP_WAIT_POLICY", "passive"}
+                                   : crackle::wait_policy_for(busy, hw > 0 ? static_cast<int>(hw) : 1,
+                                                              crackle::default_threads());
+    if (setenv(policy.variable, policy.value, 1) != 0) return;
     execv("/proc/self/exe", argv.data());
 }
 
@@ -56,7 +65,7 @@ public:
 // "<program>: error: ..." or "<program>: failed: ..." on stderr.
 template <class Fn>
 int run_main(int argc, char** argv, CLI::App& app, Fn&& run) {
-    ensure_passive_wait_policy();
+    ensure_wait_policy();
     const std::string name = app.get_name().empty() ? "example" : app.get_name();
     try {
         const auto args = arguments_to_parse(argc, argv, app);  // --resume DIR: the run's own options
