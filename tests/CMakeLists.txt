@@ -92,3 +92,26 @@ add_test(NAME package_add_subdirectory
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/add_subdirectory
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
 set_tests_properties(package_add_subdirectory PROPERTIES LABELS package TIMEOUT 300)
+
+# Run time against error of the RVE loading settings (bench/rve_pareto.py, measured runs in
+# bench/data/rve_pareto/): the shear default is on the Pareto front of its three errors, the
+# compression default on the strength-error front; on the front of all three errors it is not
+# (its failure strain is 6.4 % off at 30 um, docs/benchmarks.md), recorded as a test that must
+# fail until the defaults move.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  set(pareto ${PROJECT_SOURCE_DIR}/bench/rve_pareto.py)
+  set(pareto_data ${PROJECT_SOURCE_DIR}/bench/data/rve_pareto)
+  add_test(NAME rve_pareto_shear_default_on_front
+           COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/shear_30um.csv --default "1.11e-5 dt 1"
+                   --require-default-on-front --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_shear.md)
+  add_test(NAME rve_pareto_compression_strength_default_on_front
+           COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_30um.csv --default "3.33e-5 dt 1"
+                   --reference "1.11e-5 dt 0.5" --errors strength --require-default-on-front
+                   --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_strength.md)
+  # Exit 3 (off the front), not any failure: a crash of the script must not pass.
+  add_test(NAME rve_pareto_compression_all_errors_default_off_front
+           COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '3.33e-5 dt 1' --reference '1.11e-5 dt 0.5' --require-default-on-front --md \"$3\"; test $? -eq 3"
+                   ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_30um.csv
+                   ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression.md)
+endif()
