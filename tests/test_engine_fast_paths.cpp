@@ -521,6 +521,16 @@ TEST_CASE("fast paths: the fused composition steps to the same bits on 1 and 2 t
         }
     }
     CHECK(a.events().size() > 10);
+    // The 2-thread gather leaves out of its CSR the contacts computed in their bond's pass and
+    // the removed pairs (Model::prepare_gather), through the breaks above, at the same bits.
+    auto& contacts = b.pair_set<law::LinearContact>();
+    const std::size_t linked = b.linked_contacts();
+    MESSAGE("contacts ", contacts.size(), ", linked now ", linked, ", CSR entries ", contacts.gathered_entries());
+    CHECK(linked > 0);
+    CHECK(contacts.gathered_entries() <= 2 * (contacts.size() - linked));
+    const auto& bonds = b.pair_set<law::ParallelBond>();
+    CHECK(bonds.removed_count() > 0);
+    CHECK(bonds.gathered_entries() < 2 * bonds.size());
     REQUIRE(a.events().size() == b.events().size());
     for (std::size_t e = 0; e < a.events().size(); ++e) {
         CHECK(a.events().events()[e].step == b.events().events()[e].step);

@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <optional>
@@ -139,11 +140,25 @@ public:
     // ---- threaded step: result slots and the per-particle gather ------------------------
     // Size the slots and (re)build the CSR if pairs changed. Serial; call before a region.
     void prepare_slots(std::size_t particles) {
+        prepare_slots(particles, {}, [](std::size_t) { return false; });
+    }
+    // The same, with the pairs `left_out(k)` names kept out of the CSR: pairs whose slot stays
+    // zero (removed ones, contacts computed in their bond's pass), which the gather would only
+    // add as zeros (bit-identical: a sum that starts at +0 never holds -0). The CSR is built
+    // again whenever `key` (what decides left_out) differs from the last build's.
+    using GatherKey = std::array<std::uint64_t, 3>;
+    template <class LeftOut>
+    void prepare_slots(std::size_t particles, const GatherKey& key, LeftOut&& left_out) {
         result_force_.resize(size());
         result_torque_i_.resize(size());
         result_torque_j_.resize(size());
-        if (!csr_valid_ || csr_offset_.size() != particles + 1) build_csr(particles);
+        if (!csr_valid_ || csr_offset_.size() != particles + 1 || key != csr_key_) {
+            build_csr(particles, left_out);
+            csr_key_ = key;
+        }
     }
+    // CSR entries now (both ends of every pair gathered), for tests and benches.
+    std::size_t gathered_entries() const { return csr_entry_.size(); }
     void store(std::size_t k, const Vec<D>& force_on_j, const Spin<D>& ti, const Spin<D>& tj) {
         result_force_[k] = force_on_j;
         result_torque_i_[k] = ti;
@@ -176,16 +191,19 @@ public:
 private:
     // CSR: pairs of particle p are csr_entry_[csr_offset_[p] .. csr_offset_[p+1]),
     // each entry (pair << 1) | (p is the pair's second particle).
-    void build_csr(std::size_t particles) {
+    template <class LeftOut>
+    void build_csr(std::size_t particles, LeftOut&& left_out) {
         csr_offset_.assign(particles + 1, 0);
         for (std::size_t k = 0; k < size(); ++k) {
+            if (left_out(k)) continue;
             ++csr_offset_[first[k] + 1];
             ++csr_offset_[second[k] + 1];
         }
         for (std::size_t p = 0; p < particles; ++p) csr_offset_[p + 1] += csr_offset_[p];
-        csr_entry_.resize(2 * size());
+        csr_entry_.resize(csr_offset_[particles]);
         std::vector<std::uint32_t> fill(csr_offset_.begin(), csr_offset_.end() - 1);
         for (std::size_t k = 0; k < size(); ++k) {
+            if (left_out(k)) continue;
             const auto e = static_cast<std::uint32_t>(k << 1);
             csr_entry_[fill[first[k]]++] = e;
             csr_entry_[fill[second[k]]++] = e | 1u;
@@ -201,6 +219,7 @@ private:
     std::vector<std::uint32_t> csr_offset_;
     std::vector<std::uint32_t> csr_entry_;
     bool csr_valid_ = false;
+    GatherKey csr_key_{};
     mutable std::uint64_t version_ = 0;  // 0: changed since last asked
     static inline std::atomic<std::uint64_t> next_version_{0};
 

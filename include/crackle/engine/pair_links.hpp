@@ -86,6 +86,7 @@ public:
             std::array<std::size_t, N> sizes{sets.size()...};
             if (now == versions_ && sizes == sizes_) return;
             link(sets...);
+            ++generation_;
             versions_ = now;
             sizes_ = sizes;
         }
@@ -106,6 +107,9 @@ public:
             return NoLinks{};
         }
     }
+
+    // Counts the times the links were made: a change means another set of skipped contacts.
+    std::uint64_t generation() const { return generation_; }
 
     // Contacts computed in a bond's pass now (linked, their bond not removed).
     std::size_t linked_count(PairSet<L, D>&... sets) const {
@@ -128,6 +132,7 @@ private:
     std::array<std::vector<std::uint32_t>, N> contact_of_;
     std::array<std::vector<Key>, N> sorted_;  // each bond law's pairs by (i, j), kept while its list is
     std::array<std::uint64_t, N> sorted_version_{};
+    std::uint64_t generation_ = 0;
 
     template <class Set>
     static const std::uint8_t* removed_of(const Set& s) {
