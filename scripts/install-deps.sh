@@ -10,7 +10,7 @@ packages=(
   libcli11-dev            # example command lines
   libbenchmark-dev        # bench/
   librsvg2-bin            # rsvg-convert: PNG copies of the SVG pictures (optional at run time)
-  python3-minimal         # bench/rve_pareto.py and its ctests (skipped without Python)
+  python3                 # bench/rve_pareto.py and its ctests (skipped without Python)
   openmpi-bin libopenmpi-dev  # optional: sweeps over MPI ranks (found by CMake; tested when present)
 )
 
