@@ -16,6 +16,7 @@
 #include "crackle/boundary/wall.hpp"
 #include "crackle/boundary/wall_contact.hpp"
 #include "crackle/engine/contact_rebuild.hpp"
+#include "crackle/engine/gather_slots.hpp"
 #include "crackle/engine/instability.hpp"
 #include "crackle/engine/kinematics.hpp"
 #include "crackle/engine/model_state.hpp"
@@ -335,7 +336,7 @@ private:
             [&](double md2) {
                 if (tracking()) rebuild_if_needed(md2);
                 std::apply([&](auto&... s) { links_.refresh(s...); }, pairs_);
-                prepare_gather(n);
+                prepare_gather(pairs_, links_, n);
             },
             [&](int tid) {
                 compute_all_pair_slots(pairs_, kinematics(), dt(), pending_[static_cast<std::size_t>(tid)],
@@ -357,33 +358,6 @@ private:
             });
         if (bad >= 0) throw_instability(particles_, step_, bad, dt());
     }
-    // Slots and CSRs of the threaded step. A pair whose slot stays zero is left out of its CSR:
-    // removed pairs, and the contacts computed in their bond's pass (in an RVE most contacts:
-    // 6,652 of 7,939 at 30 um), which the gather would add as zeros. The contacts' CSR is
-    // built again when the links change or a bond is removed (that hands its contact back).
-    void prepare_gather(std::size_t n) {
-        std::uint64_t bonds_removed = 0;
-        for_each_pair_set([&](const auto& set) {
-            if constexpr (std::remove_cvref_t<decltype(set.law)>::source == PairSource::bonds)
-                bonds_removed += set.removed_count();
-        });
-        [&]<std::size_t... I>(std::index_sequence<I...>) {
-            (prepare_gather_of<I>(n, bonds_removed), ...);
-        }(std::index_sequence_for<L...>{});
-    }
-    template <std::size_t I>
-    void prepare_gather_of(std::size_t n, std::uint64_t bonds_removed) {
-        auto& set = std::get<I>(pairs_);
-        const std::uint64_t removed = set.removed_count();
-        if constexpr (I == decltype(links_)::contact_index && decltype(links_)::enabled) {
-            const auto skip = link_hook<I>();
-            set.prepare_slots(n, {removed, bonds_removed, links_.generation()},
-                              [&](std::size_t k) { return set.removed[k] != 0 || skip.skips(k); });
-        } else {
-            set.prepare_slots(n, {removed, 0, 0}, [&](std::size_t k) { return set.removed[k] != 0; });
-        }
-    }
-
     Particles particles_;
     std::tuple<PairSet<L, D>...> pairs_;
     IntegratorP integrator_{};
