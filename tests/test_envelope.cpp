@@ -69,6 +69,15 @@ TEST_CASE("envelope plan: intermediate points between the uniaxial ones; bad fra
                       doctest::Contains("Strengths.St"));
 }
 
+TEST_CASE("envelope rates: C2 and path A at the shear rate when one is set, every other case at the rate") {
+    using experiment::BiaxialPath;
+    CHECK(experiment::case_rate(BiaxialPath::shear, 3.33e-5, 1.11e-5) == 1.11e-5);
+    CHECK(experiment::case_rate(BiaxialPath::path_a, 3.33e-5, 1.11e-5) == 1.11e-5);
+    for (const auto p : {BiaxialPath::tension, BiaxialPath::compression, BiaxialPath::path_b, BiaxialPath::proportional})
+        CHECK(experiment::case_rate(p, 3.33e-5, 1.11e-5) == 3.33e-5);
+    CHECK(experiment::case_rate(BiaxialPath::path_a, 3.33e-5, 0.0) == 3.33e-5);  // none set: one rate
+}
+
 TEST_CASE("envelope point from a summary: strength_end read, absent as final_drop (older summaries), bad refused") {
     std::vector<std::pair<std::string, std::string>> v{
         {"path", "path_b"}, {"seed", "1"}, {"target_Pa", "9.6e6"}, {"fraction", "0.1"}, {"sigma22_Pa", "-9.6e6"},

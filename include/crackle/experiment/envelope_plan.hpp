@@ -29,6 +29,14 @@ struct EnvelopeCase {
     std::uint64_t seed = 1;  // RVE #seed
 };
 
+// The loading rate (strain per wave transit) of a case: C2 and path A shear an RVE with no normal
+// confinement, and there the rate moved the strength at 63 um (3.33e-5 against 3x slower: C2
+// +6.6 %, A0.55 +13 %; C1, C3 and B0.2 within 0.7 %, docs/envelope.md), so they take
+// `shear_rate` when it is set (> 0); every other case takes `rate`.
+inline double case_rate(BiaxialPath p, double rate, double shear_rate) {
+    return (p == BiaxialPath::shear || p == BiaxialPath::path_a) && shear_rate > 0.0 ? shear_rate : rate;
+}
+
 struct EnvelopePlan {
     std::vector<double> path_a_fractions;  // tau23 = k St, then tension
     std::vector<double> path_b_fractions;  // sigma22 = -k Yc, then shear
