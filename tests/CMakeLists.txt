@@ -15,7 +15,10 @@ foreach(src IN LISTS CRACKLE_TEST_SOURCES)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE crackle_doctest_main crackle::crackle crackle_warnings doctest::doctest)
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CRACKLE_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out")
+  # Passive waiting: ctest runs tests side by side, and a 2-thread test with libgomp's default
+  # spinning then crawls (test_calibration_regression took 66 s instead of 2 in a loaded CI
+  # rehearsal; docs/reliability.md, "OpenMP wait policy").
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CRACKLE_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out;OMP_WAIT_POLICY=passive")
 endforeach()
 
 # Sweep runner: a fake case program, a driver that sweeps over itself, and with MPI the

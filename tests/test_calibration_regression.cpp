@@ -118,9 +118,9 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
 
     // Tests side by side (probes, comparison tests, strength points: two at a time on one
     // thread each): the same calibration to the bit, its evaluations in the same order, and
-    // every test logged once. (One thread each: a test binary keeps libgomp's spinning wait
-    // policy, under which 2-thread steps of this small sample crawl on a busy machine; the
-    // examples switch to the passive policy, examples/support/run.hpp.)
+    // every test logged once. (One thread each: run by hand, a test binary keeps libgomp's
+    // spinning wait policy, under which 2-thread steps of this small sample crawl on a busy
+    // machine; ctest sets the passive one, tests/CMakeLists.txt.)
     auto side = o;
     side.concurrent_tests = 2;
     std::vector<std::string> lines;
