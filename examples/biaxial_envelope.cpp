@@ -73,7 +73,9 @@ int run_case(std::vector<std::string> args) {
     for (auto& a : args) argv.push_back(a.data());
     return examples::run_main(static_cast<int>(argv.size()), argv.data(), app, [&] {
         c.path = parse_biaxial_path(path);
-        // The sweep owns the case folder (its log.txt is there already): no RunFolder here.
+        // The sweep owns the case folder (its log.txt is there already): no RunFolder here. A case
+        // run by hand may name a folder that does not exist yet.
+        std::filesystem::create_directories(out);
         const auto spec = rve_spec(s, c.seed);
         BiaxialTest test{.strain_per_transit = s.rate, .dt_factor = s.dt_factor};
         test.checkpoint = examples::case_checkpoint(out, every);  // the case in flight when the sweep was killed
