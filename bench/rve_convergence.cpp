@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     app.add_option("--kind", kind, "compression or shear")->check(CLI::IsMember({"compression", "shear"}))->capture_default_str();
     app.add_option("--runs", runs, "strain_per_transit:dt_factor, one per run")->capture_default_str();
     app.add_option("--porosity", porosity, "packing porosity")->capture_default_str();
-    app.add_option("--damping", damping, "local damping alpha of every run")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+    app.add_option("--damping", damping, "local damping alpha of every run")->check(examples::number_in(0.0, 1.0))->capture_default_str();
     app.add_flag("--hold", hold.enabled, "stop the boundary while pairs break (experiment/damage_hold.hpp)");
     app.add_option("--calm-transits", hold.calm_transits, "hold: no break for this many transits")->capture_default_str();
     app.add_option("--hold-energy-ratio", hold.energy_ratio, "hold: kinetic/strain energy to resume")->capture_default_str();

@@ -2,15 +2,14 @@
 // Independent jobs run side by side: calibration tests, homogeneous-strain probes. Each job
 // owns its model, so nothing is shared but the inputs it reads; results come back in job
 // order whatever order the jobs finish in, so a caller's output does not depend on the
-// number of workers. On 2 cores, two one-thread jobs beat one two-thread job (a step scales
-// 1.25-1.55x on two threads: docs/benchmarks.md), which is why this exists beside OpenMP.
+// number of workers. On 2 cores, two one-thread jobs beat one two-thread job (a calibration of
+// a 30 um sample: 23 s against 30 s; docs/benchmarks.md), which is why this exists beside OpenMP.
 #include "crackle/core/error.hpp"
 
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
 #include <exception>
-#include <functional>
 #include <optional>
 #include <thread>
 #include <type_traits>

@@ -1,0 +1,134 @@
+#pragma once
+// What a calibration is asked (CalibrationOptions) and what it returns (CalibrationResult, one
+// Evaluation per test, CalibrationError when a stage misses its target), and the sample it
+// loads; protocol/calibration.hpp runs the stages.
+#include "crackle/core/error.hpp"
+#include "crackle/protocol/calibration_sample.hpp"
+#include "crackle/protocol/calibration_targets.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace crackle::protocol {
+
+enum class CalibrationStage { poisson, modulus, strength };
+inline const char* to_string(CalibrationStage s) {
+    switch (s) {
+        case CalibrationStage::poisson: return "nu";
+        case CalibrationStage::modulus: return "E";
+        case CalibrationStage::strength: return "strength";
+    }
+    return "?";
+}
+
+struct CalibrationOptions {
+    Targets targets = matrix_targets();
+    double tolerance = 0.005;     // relative, on ν and on E (the aim is 1 %)
+    double alpha_lo = 2.0, alpha_hi = 4.0;     // first bracket of α
+    double alpha_min = 1.0, alpha_max = 64.0;  // limits of the outward search
+    double initial_modulus = 0.0;  // first E_c; 0: the target E
+    double friction = 0.5;
+    int max_evaluations = 12;      // of ν(α)
+    int max_rescales = 3;          // E rescale + verify rounds
+    HomogeneousStrainOptions probe{.strain = 1e-5, .relax_ratio = 1e-6};
+    double probe_dt_factor = 2.0;
+    double installed_stress = 1e6;  // Pa, sigma_0 on the packing's walls before bonding; 0: as packed  // dt / critical step of the probes (density scaling above 1)
+    bool comparison_tests = true;  // direct shear and the platen test below (compared only: off, G is
+                                   // the probe's C66 alone; they cost most of a large sample's calibration)
+    LoadSettings elastic{};        // the platen test of the calibrated parameters (compared only)
+    LoadSettings shear{};
+    LoadSettings strength{0.0, 3e-4, 0.15, 2.0, 0.8, 0.1, 0.5};
+    std::vector<double> strength_factors{1.0, 1.15};  // x the first prediction of σ̄c* (through the origin)
+    double strength_tolerance = 0.02;  // relative, on the verified strength
+    int max_strength_iterations = 2;   // extra fit + verify rounds
+    double first_bond_strength = 0.0;  // σ̄c of the first strength run; 0: 0.6 x target strength
+    double damping = 0.7;
+    int threads = 1;               // in all: tests side by side share them (concurrent_tests)
+    // Tests that do not depend on each other's results run this many at a time, each on an
+    // equal share of `threads` (core/task_pool.hpp): the seven probes of each elastic evaluation;
+    // direct shear, the platen test and the first strength run; the strength_factors runs. The
+    // results and the evaluations' order do not depend on it (each test is its own model).
+    int concurrent_tests = 1;
+    std::function<void(std::string_view)> log{};  // one line per test; empty: silent; called from one thread at a time
+    std::filesystem::path run_dir{};  // CSV of every run here when set
+};
+
+struct Evaluation {  // one test
+    CalibrationStage stage;
+    specimen::BondedMaterial material;
+    // Strength stage: the compression test (records dropped; on disk via run_dir). Elastic
+    // stages: a probe; youngs_modulus, poisson_ratio, steps, wall_seconds are the probe's.
+    CompressionResult result;
+};
+
+struct CalibrationResult {
+    specimen::BondedMaterial material;  // calibrated (tied: one modulus, ratio and strength)
+    double E = NAN, nu = NAN, G = NAN, strength = NAN;  // of the calibrated parameters; E, nu by the probe,
+                                                        // G by direct shear
+    double G_probe = NAN;        // C66 of the probe at the calibrated parameters
+    double G_isotropic = NAN;    // E / (2 (1 + nu)) of the probe's E and nu
+    CompressionResult platen;    // platen test at o.elastic, calibrated parameters (records dropped)
+    TangentStiffness tangent;    // of the calibrated parameters (the mean over the samples)
+    std::vector<ElasticProbe> per_sample;  // the calibrated parameters on each sample (realisation)
+    bool elastic_converged = false;  // E and nu both within the tolerance
+    bool strength_calibrated = false;  // the verified strength within strength_tolerance
+    LinearFit strength_line;  // peak stress against bond strength
+    double cohesion = NAN;    // Eq 25 of the strength target
+    std::vector<Evaluation> evaluations;
+    ShearResult shear;
+    bool all_quasi_static = true;
+    std::vector<std::string> warnings;  // what the caller should show; never fatal
+    double wall_seconds = 0.0;
+    std::size_t particles = 0, bonds = 0, rattlers = 0;
+    specimen::StressInstallReport installed;  // sigma_0 on the sample's packing walls
+    Targets targets;
+};
+
+// A stage missed its target: the message says which and by how much; result() holds every
+// evaluation so far, for the caller's diagnostics.
+class CalibrationError : public std::runtime_error {
+public:
+    CalibrationError(const std::string& what, CalibrationResult r) : std::runtime_error(what), result_(std::move(r)) {}
+    const CalibrationResult& result() const { return result_; }
+
+private:
+    CalibrationResult result_;
+};
+
+inline void check(const CalibrationOptions& o) {
+    require_positive("target E (Pa)", o.targets.youngs_modulus);
+    require_in_range("target nu", o.targets.poisson_ratio, 1e-3, 0.999);
+    require_in_range("calibration tolerance", o.tolerance, 1e-6, 0.2);
+    require_in_range("calibration strength_tolerance", o.strength_tolerance, 1e-6, 0.5);
+    require_non_negative("calibration installed_stress (Pa)", o.installed_stress);
+    if (o.threads < 1) throw_invalid("calibration threads", o.threads, "must be >= 1");
+    if (o.concurrent_tests < 1) throw_invalid("calibration concurrent_tests", o.concurrent_tests, "must be >= 1");
+    if (!(0.0 < o.alpha_min && o.alpha_min <= o.alpha_lo && o.alpha_lo < o.alpha_hi && o.alpha_hi <= o.alpha_max))
+        throw InvalidArgument(fmt::format("calibration: need 0 < alpha_min <= alpha_lo < alpha_hi <= alpha_max, got "
+                                          "{} {} {} {}", o.alpha_min, o.alpha_lo, o.alpha_hi, o.alpha_max));
+}
+
+// The calibration's first material (E_c, alpha 5), the one sigma_0 is installed in: the sample
+// belongs to the packing, not to the material later probed on it, so probing the calibrated
+// parameters on the calibration's own seed reproduces its E and nu (a check on other seeds
+// then measures the spread over realisations, not the install material's 3 % on nu).
+inline specimen::BondedMaterial first_material(const CalibrationOptions& o, double density) {
+    return specimen::BondedMaterial::tied(o.initial_modulus > 0.0 ? o.initial_modulus : o.targets.youngs_modulus, 5.0,
+                                          INFINITY, o.friction, density);
+}
+inline CalibrationSample calibration_sample(const specimen::Packing& packed, double density, const CalibrationOptions& o) {
+    auto bonding = calibration_bonding(o.threads, o.damping);
+    bonding.installed.target = o.installed_stress;
+    auto s = make_calibration_sample(packed, bonding, first_material(o, density));
+    s.run_dir = o.run_dir;
+    return s;
+}
+
+}  // namespace crackle::protocol
