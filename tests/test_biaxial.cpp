@@ -41,6 +41,24 @@ BiaxialResult run(BiaxialPath path, double target = 0.0, bool pure_shear = true,
     return r;
 }
 
+// The curve's damage columns: never falling, and at the last record no more than the run's
+// own count of the events since loading began (the run may end a few steps after it).
+void check_damage_columns(const BiaxialResult& r) {
+    CAPTURE(std::string(to_string(r.path)));
+    REQUIRE(r.records.size() > 2);
+    for (const char* c : {"debonds", "matrix_tensile_cracks", "matrix_shear_cracks", "fibre_breaks", "interface_yields"})
+        for (std::size_t i = 1; i < r.records.size(); ++i) {
+            CAPTURE(c);
+            CAPTURE(i);
+            REQUIRE(r.records.at(i, c) >= r.records.at(i - 1, c));
+        }
+    const auto last = r.records.size() - 1;
+    const double cracks = r.records.at(last, "matrix_tensile_cracks") + r.records.at(last, "matrix_shear_cracks");
+    CHECK(cracks <= static_cast<double>(r.at_end.matrix_cracks()));
+    CHECK(cracks >= static_cast<double>(r.at_peak.matrix_cracks()));  // the last record is past the peak
+    CHECK(r.records.at(0, "matrix_tensile_cracks") + r.records.at(0, "matrix_shear_cracks") == 0.0);
+}
+
 }  // namespace
 
 TEST_CASE("biaxial: uniaxial points on their axes, paths A and B hold their preload, criteria pass through C1-C3") {
@@ -52,6 +70,7 @@ TEST_CASE("biaxial: uniaxial points on their axes, paths A and B hold their prel
         CAPTURE(std::string(to_string(c->path)));
         CHECK(c->failure_strain > c->strain_at_peak);  // final failure after the peak
         CHECK(c->at_end.matrix_cracks() > c->at_peak.matrix_cracks());
+        check_damage_columns(*c);
     }
     CHECK(c1.peak.sigma22 > 5e6);
     CHECK(c1.peak.tau23 == 0.0);  // the shear direction is free: no force along it
@@ -100,6 +119,8 @@ TEST_CASE("biaxial: uniaxial points on their axes, paths A and B hold their prel
     CHECK(b.held.worst_relative() < 0.05);
     CHECK(b.peak.sigma22 == doctest::Approx(-sigma).epsilon(0.05));
     CHECK(b.peak.tau23 > 0.2 * c2.strength);
+    check_damage_columns(a);
+    check_damage_columns(b);
 }
 
 TEST_CASE("biaxial: C2 with the edges' normal fixed reacts in sigma22; servoed it stays near 0 throughout") {

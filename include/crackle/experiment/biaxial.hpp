@@ -11,7 +11,8 @@
 // first. Rate as strain per wave transit over the loaded length (edge separation, or platen
 // gap): c = sqrt(wave_modulus / rho), rho the mean density of the discs, each edge or platen
 // moving at 0.5 x rate x length. dt = dt_factor x critical (density scaling above 0.8).
-// Damage counts and the crack band cover the events since loading began; the band is fitted
+// Damage counts (at the peak, at the end, and per record: DamageColumns' columns) and the crack
+// band cover the events since loading began; the band is fitted
 // (measure/crack_angle.hpp) to the cracks (matrix cracks, debonds, fibre breaks; not interface
 // yields) up to final failure, angles counterclockwise from +x (the sigma22 axis).
 // Checkpoints (`checkpoint`) as the transverse test's: the state after the release once, the
@@ -19,6 +20,7 @@
 // stopped. A stop request ends the run with `interrupted` and no strength.
 #include "crackle/experiment/biaxial_loadings.hpp"
 #include "crackle/experiment/crack_band.hpp"
+#include "crackle/experiment/damage_columns.hpp"
 #include "crackle/experiment/biaxial_options.hpp"
 #include "crackle/experiment/start_state.hpp"
 #include "crackle/protocol/loading/edges.hpp"
@@ -229,6 +231,8 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     if (ratio_servo) loadings.push_back(ratio_servo.get());
     loadings.push_back(&stress_columns);
     loadings.push_back(&origin);
+    DamageColumns<M> damage(model);  // counts along the curve (Figs 21-22 per record), from the load's start
+    loadings.push_back(&damage);
     protocol::LoadTestOptions lo{.label = label, .records_per_stage = opt.records, .step_limit = opt.step_limit,
                                  .csv = opt.csv, .on_progress = opt.on_progress,
                                  .checkpoint = load_checkpoint(opt.checkpoint)};
