@@ -69,6 +69,30 @@ TEST_CASE("envelope plan: intermediate points between the uniaxial ones; bad fra
                       doctest::Contains("Strengths.St"));
 }
 
+TEST_CASE("envelope strengths per RVE: each seed's points are placed from its own C1-C3, the criteria from the mean") {
+    auto point = [](std::uint64_t seed, BiaxialPath path, double strength) {
+        EnvelopePoint q;
+        q.id = fmt::format("s{}_{}", seed, to_string(path));
+        q.path = path, q.seed = seed, q.strength = strength, q.complete = true;
+        return q;
+    };
+    using enum BiaxialPath;
+    std::vector<EnvelopePoint> pts{point(1, tension, 10e6), point(1, shear, 8e6), point(1, compression, 100e6),
+                                   point(2, tension, 14e6), point(2, shear, 12e6), point(2, compression, 200e6)};
+    const auto s2 = uniaxial_strengths(pts, 0.22, 2);
+    CHECK(s2.Yc == 200e6);
+    CHECK(s2.St == 12e6);
+    const auto all = uniaxial_strengths(pts);
+    CHECK(all.Yt == doctest::Approx(12e6));
+    CHECK(all.Yc == doctest::Approx(150e6));
+    for (const auto& c : intermediate_cases(EnvelopePlan::paper(), s2, 2)) {
+        CAPTURE(c.id);
+        CHECK(c.target == doctest::Approx(c.fraction * (c.path == path_a ? 12e6 : 200e6)));
+    }
+    pts[4].complete = false;  // seed 2's C2 did not finish: no St of its own, not seed 1's
+    CHECK_THROWS_WITH_AS(uniaxial_strengths(pts, 0.22, 2), doctest::Contains("St"), InvalidArgument);
+}
+
 TEST_CASE("envelope rates: C2 and path A at the shear rate when one is set, every other case at the rate") {
     using experiment::BiaxialPath;
     CHECK(experiment::case_rate(BiaxialPath::shear, 3.33e-5, 1.11e-5) == 1.11e-5);

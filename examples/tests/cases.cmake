@@ -166,8 +166,8 @@ foreach(kind IN ITEMS compression shear)
                             --out %WORK%/out)
 endforeach()
 
-# The failure envelope: bad settings refused by name; a tiny two-stage sweep (15 um RVE, C1-C3
-# then one path-A and one path-B point) leaves every file and complete: true.
+# The failure envelope: bad settings refused by name; a tiny two-stage sweep (15 um RVEs #1-#2,
+# C1-C3 then one path-A and one path-B point each) leaves every file and complete: true.
 if(TARGET biaxial_envelope)
   crackle_example_test(envelope_rate_nan biaxial_envelope EXIT nonzero EXPECT "--rate" "nan"
                        ARGS --rate nan --out %WORK%/out)
@@ -191,11 +191,14 @@ if(TARGET biaxial_envelope)
                    -DEVERY=2000 -DKILL_WHEN=checkpoint.bin -DFILES=curve.csv -DSAME_SUMMARY=ON -DRERUN=ON
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
   set_tests_properties(example_envelope_case_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
-  crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "5 of 5 cases" NO_ROW TIMEOUT 400
+  # Two RVEs (--seeds 2): each gets its own C1-C3 and its own points (test_envelope checks the
+  # placement per seed); the criteria take the means.
+  crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "10 of 10 cases" NO_ROW TIMEOUT 400
                        SUMMARY cases Yt_Pa Yc_Pa St_Pa wall_s matrix_file fibre_file sigma0_Pa
                        FILES envelope.csv criteria.csv envelope.svg debonds.svg matrix_cracks.svg table.csv
                              s1_C1/summary.json s1_C1/curve.csv s1_C1/damage.svg s1_A0.3/curve.csv s1_B0.3/damage.svg
-                       ARGS --tiny --workers 2 --quiet --out %WORK%/out)
+                             s2_C3/summary.json s2_B0.3/summary.json
+                       ARGS --tiny --seeds 2 --workers 2 --quiet --out %WORK%/out)
 endif()
 
 # The RVE-size study (Fig 9): bad sizes, fractions and folders refused by name; one 25 um RVE
