@@ -23,26 +23,30 @@ using namespace crackle::experiment;
 namespace {
 struct Settings {
     double size_um = 30.0, rate = 2e-4, dt_factor = 2.0;
-    double shear_rate = 0.0;  // C2's and path A's rate (experiment::case_rate); 0: rate
+    double shear_rate = 0.0;   // C2's rate, and path A's unless path_a_rate (experiment::case_rate); 0: rate
+    double path_a_rate = 0.0;  // path A's rate; 0: shear_rate
     std::uint64_t seed = 1, seeds = 1;
     examples::MaterialsOptions materials;
     std::string text(const specimen::RveSpec& spec) const {
         // Named only when it differs: a sweep at one rate keeps the settings text it had. "path_a":
         // a folder whose path-A cases ran at --rate (before session 8) is not taken for this one.
-        const auto c2 = rate_of(BiaxialPath::shear) != rate
+        const auto c2 = rate_of(BiaxialPath::shear) != rate || rate_of(BiaxialPath::path_a) != rate
                             ? fmt::format(" shear_rate {} path_a_rate {}", rate_of(BiaxialPath::shear), rate_of(BiaxialPath::path_a))
                             : "";
         return fmt::format("size_um {} rate {}{} dt_factor {} seed {} seeds {} {}", size_um, rate, c2, dt_factor, seed, seeds,
                            examples::materials_text(spec));
     }
-    double rate_of(BiaxialPath p) const { return case_rate(p, rate, shear_rate); }
+    double rate_of(BiaxialPath p) const { return case_rate(p, rate, shear_rate, path_a_rate); }
 };
 
 void add_settings(CLI::App& app, Settings& s) {
     app.add_option("--size-um", s.size_um, "side of the square RVE (um)")->check(examples::number_in(10.0, 200.0));
     app.add_option("--rate", s.rate, "loading rate: strain per elastic wave transit")->check(examples::number_in(1e-7, 1e-2));
-    app.add_option("--shear-rate", s.shear_rate, "rate of C2 (pure shear) and the path-A cases; 0: --rate (--paper: 1.11e-5, "
-                                                 "where C2 converges)")
+    app.add_option("--shear-rate", s.shear_rate, "rate of C2 (pure shear), and of path A unless --path-a-rate; 0: --rate "
+                                                 "(--paper: 1.11e-5, where C2 converges)")
+        ->check(examples::number_in(0.0, 1e-2));
+    app.add_option("--path-a-rate", s.path_a_rate, "rate of the path-A cases (shear held, then tension); 0: --shear-rate "
+                                                   "(--paper: 3.7e-6)")
         ->check(examples::number_in(0.0, 1e-2));
     app.add_option("--dt-factor", s.dt_factor, "time step / critical (density scaling above 0.8)")->check(examples::number_in(0.05, 4.0));
     examples::add_materials_options(app, s.materials);
@@ -124,7 +128,7 @@ int main(int argc, char** argv) {
     unsigned workers = 0;
     std::int64_t every = 0;
     app.add_flag("--quick", quick, "30 um RVE, 7 points, rate 2e-4 per transit (the default)");
-    app.add_flag("--paper", paper, "63 um RVE, 13 points as Fig 18, rate 3.33e-5 per transit (C2 and path A: 1.11e-5), dt factor 1");
+    app.add_flag("--paper", paper, "63 um RVE, 13 points as Fig 18, rate 3.33e-5 per transit (C2: 1.11e-5, path A: 3.7e-6), dt factor 1");
     app.add_flag("--tiny", tiny)->group("");  // the ctest's: 15 um, 5 points
     add_settings(app, s);
     app.add_option("--seeds", s.seeds, "RVEs #seed .. #seed+N-1, each its own envelope")->check(CLI::Range(1, 100));
@@ -138,11 +142,13 @@ int main(int argc, char** argv) {
         if (quick + paper + tiny > 1) throw InvalidArgument("--quick, --paper and --tiny: give one of them");
         auto plan = paper ? EnvelopePlan::paper() : tiny ? EnvelopePlan{{0.3}, {0.3}} : EnvelopePlan::quick();
         if (app.count("--size-um") == 0) s.size_um = paper ? 63.0 : tiny ? 15.0 : 30.0;
-        // --paper at rates converged at 63 um (docs/envelope.md): 3x slower moves C1 by 0.7 %, C3
+        // --paper at rates checked at 63 um (docs/envelope.md): 3x slower moves C1 by 0.7 %, C3
         // by 0.3 % and B0.2 by 0.6 % at 3.33e-5, but C2 by 6.6 % (1.11e-5 is within 1 % of 9x
-        // slower) and A0.55 by 13 %: C2 and path A run at 1.11e-5. --quick stays fast.
+        // slower) and A0.55 by 13 %; A0.8 moved 31 % from 1.11e-5 to 3.7e-6. So C2 runs at
+        // 1.11e-5 and path A at 3.7e-6. --quick stays fast.
         if (app.count("--rate") == 0 && paper) s.rate = 3.33e-5;
         if (app.count("--shear-rate") == 0 && paper) s.shear_rate = 1.11e-5;
+        if (app.count("--path-a-rate") == 0 && paper) s.path_a_rate = 3.7e-6;
         if (app.count("--dt-factor") == 0 && paper) s.dt_factor = 1.0;
         s.seed = c.seed;
         // Resolved once here (a bad folder is refused before any case runs); the cases get it absolute.

@@ -93,13 +93,18 @@ TEST_CASE("envelope strengths per RVE: each seed's points are placed from its ow
     CHECK_THROWS_WITH_AS(uniaxial_strengths(pts, 0.22, 2), doctest::Contains("St"), InvalidArgument);
 }
 
-TEST_CASE("envelope rates: C2 and path A at the shear rate when one is set, every other case at the rate") {
+TEST_CASE("envelope rates: C2 at the shear rate, path A at its own or the shear rate, every other case at the rate") {
     using experiment::BiaxialPath;
     CHECK(experiment::case_rate(BiaxialPath::shear, 3.33e-5, 1.11e-5) == 1.11e-5);
     CHECK(experiment::case_rate(BiaxialPath::path_a, 3.33e-5, 1.11e-5) == 1.11e-5);
     for (const auto p : {BiaxialPath::tension, BiaxialPath::compression, BiaxialPath::path_b, BiaxialPath::proportional})
         CHECK(experiment::case_rate(p, 3.33e-5, 1.11e-5) == 3.33e-5);
     CHECK(experiment::case_rate(BiaxialPath::path_a, 3.33e-5, 0.0) == 3.33e-5);  // none set: one rate
+    // Path A's own rate, when set, wins for path A only.
+    CHECK(experiment::case_rate(BiaxialPath::path_a, 3.33e-5, 1.11e-5, 3.7e-6) == 3.7e-6);
+    CHECK(experiment::case_rate(BiaxialPath::shear, 3.33e-5, 1.11e-5, 3.7e-6) == 1.11e-5);
+    CHECK(experiment::case_rate(BiaxialPath::path_b, 3.33e-5, 1.11e-5, 3.7e-6) == 3.33e-5);
+    CHECK(experiment::case_rate(BiaxialPath::path_a, 3.33e-5, 0.0, 3.7e-6) == 3.7e-6);
 }
 
 TEST_CASE("envelope point from a summary: strength_end read, absent as final_drop (older summaries), bad refused") {

@@ -171,6 +171,8 @@ endforeach()
 if(TARGET biaxial_envelope)
   crackle_example_test(envelope_rate_nan biaxial_envelope EXIT nonzero EXPECT "--rate" "nan"
                        ARGS --rate nan --out %WORK%/out)
+  crackle_example_test(envelope_path_a_rate_negative biaxial_envelope EXIT nonzero EXPECT "--path-a-rate" "-1e-5"
+                       ARGS --path-a-rate -1e-5 --out %WORK%/out)
   crackle_example_test(envelope_size_1e4 biaxial_envelope EXIT nonzero EXPECT "--size-um" "1e4"
                        ARGS --size-um 1e4 --out %WORK%/out)
   crackle_example_test(envelope_quick_and_paper biaxial_envelope EXIT 1 EXPECT "--quick, --paper"

@@ -31,9 +31,12 @@ struct EnvelopeCase {
 
 // The loading rate (strain per wave transit) of a case: C2 and path A shear an RVE with no normal
 // confinement, and there the rate moved the strength at 63 um (3.33e-5 against 3x slower: C2
-// +6.6 %, A0.55 +13 %; C1, C3 and B0.2 within 0.7 %, docs/envelope.md), so they take
-// `shear_rate` when it is set (> 0); every other case takes `rate`.
-inline double case_rate(BiaxialPath p, double rate, double shear_rate) {
+// +6.6 %, A0.55 +13 %; C1, C3 and B0.2 within 0.7 %, docs/envelope.md). C2 takes `shear_rate`
+// when it is set (> 0); path A takes `path_a_rate` when set, else the shear rate, because under a
+// held shear near St it moved again 3x slower than C2's converged rate (A0.8: -31 % from 1.11e-5
+// to 3.7e-6, where C2 moved +1 %). Every other case takes `rate`.
+inline double case_rate(BiaxialPath p, double rate, double shear_rate, double path_a_rate = 0.0) {
+    if (p == BiaxialPath::path_a && path_a_rate > 0.0) return path_a_rate;
     return (p == BiaxialPath::shear || p == BiaxialPath::path_a) && shear_rate > 0.0 ? shear_rate : rate;
 }
 
