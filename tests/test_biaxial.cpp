@@ -146,6 +146,33 @@ TEST_CASE("biaxial: proportional loading keeps its stress ratio") {
     REQUIRE(p.held.records > 10);
     CHECK(p.held.worst_relative() < 0.25);  // the servo lags the rising normal load early on
     CHECK(p.peak.tau23 / p.peak.sigma22 == doctest::Approx(0.5).epsilon(0.1));
+    CHECK(p.held_error_at_peak == doctest::Approx(std::abs(p.peak.tau23 / p.peak.sigma22 / 0.5 - 1.0)));
+    CHECK(p.held_error_at_peak < BiaxialTest{}.held_tolerance);
+
+    // On the compression side too, with the ratio servo's own speed cap.
+    const auto c = run(BiaxialPath::proportional, -0.3);
+    CHECK(c.complete);
+    CHECK(c.peak.sigma22 < 0.0);
+    CHECK(std::abs(c.peak.tau23 / c.peak.sigma22) == doctest::Approx(0.3).epsilon(0.1));
+}
+
+TEST_CASE("biaxial: a point off its path at the peak is not complete, and says why") {
+    auto m = test::breakable_hex_lattice();
+    BiaxialTest t{.path = BiaxialPath::proportional, .target = 0.5, .strain_per_transit = 2e-4};
+    t.held_tolerance = 1e-4;  // the same run as above, which holds its ratio within a few %
+    const auto r = run_biaxial_test(m, t);
+    CHECK(r.failed);  // it did break,
+    CHECK(r.held_error_at_peak > t.held_tolerance);
+    CHECK_FALSE(r.complete);  // but not on the ray it was asked for
+    const bool said = std::any_of(r.warnings.begin(), r.warnings.end(),
+                                  [](const std::string& w) { return w.find("off its path at the peak") != std::string::npos; });
+    CHECK(said);
+    for (const auto p : {BiaxialPath::path_a, BiaxialPath::path_b}) {
+        auto mp = test::breakable_hex_lattice();
+        BiaxialTest bad{.path = p, .target = 5e6, .strain_per_transit = 2e-4};
+        bad.held_tolerance = -0.1;
+        CHECK_THROWS_WITH_AS(run_biaxial_test(mp, bad), doctest::Contains("held_tolerance"), InvalidArgument);
+    }
 }
 
 // `column` of r's records at absolute edge shear strain g, linearly between records.

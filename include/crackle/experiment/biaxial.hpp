@@ -150,7 +150,7 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     std::unique_ptr<RatioServo<M>> ratio_servo;
     if (opt.path == proportional)
         ratio_servo = std::make_unique<RatioServo<M>>(edges, sigma22, opt.target, opt.wave_modulus, opt.servo_alpha,
-                                                      opt.servo_speed_factor * v);
+                                                      opt.ratio_servo_speed_factor * v);
 
     // Pure shear (C2): sigma22 held at 0 by the edges' normal speed. Path A's shear stage keeps
     // the normal fixed: its held forces are taken from the pairs at one step, and a servo still
@@ -305,6 +305,23 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
         }
     }
     r.peak_step = step0 + top.step_peak_step;
+    // A point off its path is not that path's point: the held quantity at the peak must be on target.
+    if (opt.path == path_a || opt.path == path_b || opt.path == proportional) {
+        const double held_now = opt.path == path_a   ? r.peak.tau23
+                                : opt.path == path_b ? -r.peak.sigma22
+                                : r.peak.sigma22 != 0.0 ? r.peak.tau23 / std::abs(r.peak.sigma22) : 0.0;
+        const double target = opt.path == proportional ? std::abs(opt.target) : opt.target;
+        r.held_error_at_peak = std::abs(held_now / target - 1.0);
+        if (r.held_error_at_peak > opt.held_tolerance) {
+            r.complete = false;
+            r.warnings.push_back(fmt::format("[{}] off its path at the peak: {} {:.4g} against the target {:.4g} ({:+.1f} %, "
+                                             "held_tolerance {:.3g} %)", label,
+                                             opt.path == path_a ? "tau23 (Pa)" : opt.path == path_b ? "compression (Pa)"
+                                                                                                   : "tau23/|sigma22|",
+                                             held_now, target, 100.0 * (held_now / target - 1.0),
+                                             100.0 * opt.held_tolerance));
+        }
+    }
 
     const auto& ev = model.events().events();
     const std::span<const PairEvent<2>> mine(ev.data() + event0, ev.size() - event0);

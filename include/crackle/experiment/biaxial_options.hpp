@@ -91,6 +91,14 @@ struct BiaxialTest {
     double arm_transits = 5.0;         // the drop rule is armed after this many transits of the last load
     double servo_alpha = 0.5;          // path_b and proportional: relaxation factor of the servo
     double servo_speed_factor = 2.0;   // the servo's speed cap, x the loading speed
+    // proportional: the ratio servo's cap, x the loading speed. The edge shear must outrun the
+    // normal load by about ratio x E2/G23 (30 um RVE #1 at ratio 0.68: 1.8x), and at 2x the
+    // servo lagged there: the case peaked on ratio 0.18.
+    double ratio_servo_speed_factor = 10.0;
+    // path_a, path_b, proportional: the held quantity at the peak (tau23, sigma22, or the ratio
+    // tau23/|sigma22|) within this fraction of its target, or the point is not on its path and
+    // the run is incomplete.
+    double held_tolerance = 0.1;
     // C2: the edges' normal servoed to sigma22 = 0 (pure shear, the C2 point on the tau23
     // axis); false: fixed, as the paper's boundary particles driven at a constant velocity
     // (the shear band's dilatancy then loads sigma22 in compression). Path A fixes it.
@@ -126,6 +134,8 @@ inline void validate(const BiaxialTest& t) {
     require_positive("normal_servo_transits", t.normal_servo_transits);
     require_in_range("servo_alpha", t.servo_alpha, 1e-6, 1.0);
     require_in_range("servo_speed_factor", t.servo_speed_factor, 1.0, 1e3);
+    require_in_range("ratio_servo_speed_factor", t.ratio_servo_speed_factor, 1.0, 1e3);
+    require_in_range("held_tolerance", t.held_tolerance, 1e-6, 1.0);
     if (t.records < 10) throw_invalid("records", static_cast<double>(t.records), "must be >= 10");
     require_positive("step_limit", t.step_limit);
     require_non_negative("band_width (m)", t.band_width);
@@ -161,7 +171,8 @@ struct BiaxialResult {
     bool failed = false;          // final failure reached in the last stage
     StrengthEnd end = StrengthEnd::final_drop;  // strain_cap: path_b, not failed, strength a lower bound
     bool preload_reached = true;  // path_a / path_b: the first stage reached its target
-    bool complete = false;        // preload reached and failed (path_b: or reached its strain cap)
+    bool complete = false;        // preload reached and failed (path_b: or reached its strain cap), on its path
+    double held_error_at_peak = 0.0;  // path_a, path_b, proportional: |held at the peak / target - 1|
     std::int64_t peak_step = 0, steps = 0;
     DamageCounts at_peak, at_end;  // since loading began
     measure::CrackAngleResult band;  // crack events up to final failure, angles from +x (the sigma22 axis)

@@ -64,7 +64,8 @@ inline io::JsonSummary envelope_case_summary(const EnvelopeCaseRun& run) {
     run.point.to_summary(js);
     js.set("particles", r.particles).set("steps", r.steps).set("release_events", r.release_events);
     js.set("strength_records_Pa", r.record_strength);  // the largest record (strength_Pa is the per-step peak)
-    js.set("held_worst_relative", r.held.worst_relative()).set("interface_yields", r.at_end.interface_yields());
+    js.set("held_worst_relative", r.held.worst_relative()).set("held_error_at_peak", r.held_error_at_peak);
+    js.set("interface_yields", r.at_end.interface_yields());
     js.set("wall_s", r.wall_seconds).set("complete", r.complete);
     std::string why;
     for (const auto& w : r.warnings) why += (why.empty() ? "" : "; ") + w;
