@@ -30,10 +30,10 @@ struct Settings {
     std::string text(const specimen::RveSpec& spec) const {
         // Named only when it differs: a sweep at one rate keeps the settings text it had. "path_a":
         // a folder whose path-A cases ran at --rate (before session 8) is not taken for this one.
-        const auto c2 = rate_of(BiaxialPath::shear) != rate || rate_of(BiaxialPath::path_a) != rate
+        const auto rates = rate_of(BiaxialPath::shear) != rate || rate_of(BiaxialPath::path_a) != rate
                             ? fmt::format(" shear_rate {} path_a_rate {}", rate_of(BiaxialPath::shear), rate_of(BiaxialPath::path_a))
                             : "";
-        return fmt::format("size_um {} rate {}{} dt_factor {} seed {} seeds {} {}", size_um, rate, c2, dt_factor, seed, seeds,
+        return fmt::format("size_um {} rate {}{} dt_factor {} seed {} seeds {} {}", size_um, rate, rates, dt_factor, seed, seeds,
                            examples::materials_text(spec));
     }
     double rate_of(BiaxialPath p) const { return case_rate(p, rate, shear_rate, path_a_rate); }
