@@ -65,7 +65,7 @@ int run_case(std::vector<std::string> args) {
     CLI::App app{"one biaxial case of the envelope", "biaxial_envelope"};
     Settings s;
     EnvelopeCase c;
-    std::string path, out;
+    std::string path, out, drive = "automatic";
     int threads = examples::default_threads();
     std::int64_t every = 0;
     add_settings(app, s);
@@ -73,6 +73,7 @@ int run_case(std::vector<std::string> args) {
     for (auto* o : {app.add_option("--id", c.id), app.add_option("--path", path), app.add_option("--out", out)}) o->required();
     app.add_option("--target", c.target), app.add_option("--fraction", c.fraction), app.add_option("--seed", c.seed);
     app.add_option("--threads", threads);
+    app.add_option("--proportional-drive", drive, "proportional: the stress driven (automatic, normal, shear)");
     std::vector<char*> argv{const_cast<char*>("biaxial_envelope")};
     for (auto& a : args) argv.push_back(a.data());
     return examples::run_main(static_cast<int>(argv.size()), argv.data(), app, [&] {
@@ -82,6 +83,7 @@ int run_case(std::vector<std::string> args) {
         std::filesystem::create_directories(out);
         const auto spec = rve_spec(s, c.seed);
         BiaxialTest test{.strain_per_transit = s.rate, .dt_factor = s.dt_factor};
+        test.proportional_drive = parse_proportional_drive(drive);
         test.checkpoint = examples::case_checkpoint(out, every);  // the case in flight when the sweep was killed
         std::optional<specimen::Rve> rve;
         auto run = [&] {

@@ -156,6 +156,65 @@ TEST_CASE("biaxial: proportional loading keeps its stress ratio") {
     CHECK(std::abs(c.peak.tau23 / c.peak.sigma22) == doctest::Approx(0.3).epsilon(0.1));
 }
 
+// A shear-dominated ray on the compression side: with the normal driven the shear cannot follow
+// it near a shear failure and the point leaves its ray (here 44 % off); the shear driven and the
+// normal servoed (the automatic choice there) holds it (6 % at the peak, where the shear band's
+// dilatancy pushes on the edges faster than the servo's time constant lets it back off).
+TEST_CASE("biaxial: proportional loading on a shear-dominated compression ray drives the shear") {
+    const double ratio = -1.5;
+    auto run_with = [&](ProportionalDrive d) {
+        auto m = test::breakable_hex_lattice();
+        BiaxialTest t{.path = BiaxialPath::proportional, .target = ratio, .strain_per_transit = 2e-4};
+        t.proportional_drive = d;
+        auto r = run_biaxial_test(m, t);
+        MESSAGE(std::string(to_string(r.drive)) << " driven: sigma22 " << r.peak.sigma22 * 1e-6 << " MPa, tau23 " << r.peak.tau23 * 1e-6
+                                   << " MPa, strength " << r.strength * 1e-6 << " (" << std::string(strength_kind(r.path, r.drive))
+                                   << "), held [" << r.held.min << ", " << r.held.max << "], error at the peak "
+                                   << r.held_error_at_peak << ", " << r.steps << " steps");
+        for (const auto& w : r.warnings) MESSAGE(w);
+        return r;
+    };
+    const double automatic_tolerance = BiaxialTest{}.held_tolerance;
+    const auto automatic = run_with(ProportionalDrive::automatic);
+    CHECK(automatic.drive == ProportionalDrive::shear);
+    CHECK(automatic.complete);
+    CHECK(automatic.failed);
+    CHECK(automatic.peak.sigma22 < 0.0);
+    CHECK(automatic.strength == automatic.peak.tau23);
+    CHECK(automatic.held_error_at_peak < automatic_tolerance);
+    CHECK(std::abs(automatic.peak.tau23 / automatic.peak.sigma22) == doctest::Approx(1.5).epsilon(automatic_tolerance));
+    REQUIRE(automatic.held.records > 10);
+    CHECK(automatic.held.min > 1.1);  // on its ray from the start of the load (the lag: up to +32 % early)
+    CHECK(automatic.held.max < 2.2);  // measured 1.22-1.98
+    const auto normal = run_with(ProportionalDrive::normal);
+    CHECK(normal.drive == ProportionalDrive::normal);
+    CHECK(normal.failed);
+    CHECK(normal.held_error_at_peak > 0.3);
+    CHECK_FALSE(normal.complete);
+}
+
+// On the tension side, a shear-dominated ray (tau23 = 2 sigma22) is held with the shear driven
+// (the automatic choice above ratio 1) and missed with the normal driven (13 %).
+TEST_CASE("biaxial: proportional loading on a shear-dominated tension ray drives the shear") {
+    auto run_with = [](ProportionalDrive d) {
+        auto m = test::breakable_hex_lattice();
+        BiaxialTest t{.path = BiaxialPath::proportional, .target = 2.0, .strain_per_transit = 2e-4};
+        t.proportional_drive = d;
+        return run_biaxial_test(m, t);
+    };
+    const auto automatic = run_with(ProportionalDrive::automatic);
+    MESSAGE("shear driven: sigma22 " << automatic.peak.sigma22 * 1e-6 << " MPa, tau23 " << automatic.peak.tau23 * 1e-6
+                                     << " MPa, error at the peak " << automatic.held_error_at_peak);
+    CHECK(automatic.drive == ProportionalDrive::shear);
+    CHECK(automatic.complete);
+    CHECK(automatic.peak.sigma22 > 0.0);
+    CHECK(automatic.peak.tau23 / automatic.peak.sigma22 == doctest::Approx(2.0).epsilon(BiaxialTest{}.held_tolerance));
+    const auto normal = run_with(ProportionalDrive::normal);
+    MESSAGE("normal driven: error at the peak " << normal.held_error_at_peak);
+    CHECK(normal.held_error_at_peak > BiaxialTest{}.held_tolerance);
+    CHECK_FALSE(normal.complete);
+}
+
 TEST_CASE("biaxial: a point off its path at the peak is not complete, and says why") {
     auto m = test::breakable_hex_lattice();
     BiaxialTest t{.path = BiaxialPath::proportional, .target = 0.5, .strain_per_transit = 2e-4};

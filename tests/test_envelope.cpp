@@ -121,6 +121,32 @@ TEST_CASE("envelope point from a summary: strength_end read, absent as final_dro
     CHECK_THROWS_WITH_AS(envelope_point_from_summary("s1_B0.1", v), doctest::Contains("'plateau'"), InvalidArgument);
 }
 
+TEST_CASE("envelope point from a summary: a proportional point's drive read, absent as normal (older summaries)") {
+    std::vector<std::pair<std::string, std::string>> v{
+        {"path", "proportional"}, {"seed", "1"}, {"target_Pa", "-0.684"}, {"fraction", "0"}, {"sigma22_Pa", "-4e7"},
+        {"tau23_Pa", "2.7e7"}, {"strength_Pa", "2.7e7"}, {"crack_angle_deg", "48"}, {"debonds", "10"},
+        {"matrix_cracks", "3"}, {"fibre_breaks", "0"}, {"complete", "true"}};
+    CHECK(envelope_point_from_summary("s1_P", v).drive == ProportionalDrive::normal);
+    v.emplace_back("drive", "shear");
+    const auto p = envelope_point_from_summary("s1_P", v);
+    CHECK(p.drive == ProportionalDrive::shear);
+    CHECK(std::string(strength_kind(p.path, p.drive)) == "tau23_on_ray");
+    io::JsonSummary js;
+    p.to_summary(js);
+    CHECK(js.str().find("\"drive\": \"shear\"") != std::string::npos);
+    CHECK(js.str().find("\"strength_kind\": \"tau23_on_ray\"") != std::string::npos);
+    for (const char* bad : {"automatic", "sideways"}) {
+        v.back().second = bad;
+        CHECK_THROWS_WITH_AS(envelope_point_from_summary("s1_P", v), doctest::Contains(bad), InvalidArgument);
+    }
+    // A run's result names the drive it used, never automatic.
+    CHECK(resolved_drive(ProportionalDrive::automatic, -0.5) == ProportionalDrive::shear);
+    CHECK(resolved_drive(ProportionalDrive::automatic, 0.5) == ProportionalDrive::normal);
+    CHECK(resolved_drive(ProportionalDrive::shear, 0.5) == ProportionalDrive::shear);
+    CHECK(resolved_drive(ProportionalDrive::normal, -0.5) == ProportionalDrive::normal);
+    CHECK_THROWS_WITH_AS(parse_proportional_drive("diagonal"), doctest::Contains("'diagonal'"), InvalidArgument);
+}
+
 TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 and C3; a planned path-B point holds its sigma22") {
     std::vector<EnvelopePoint> pts;
     for (const auto& c : uniaxial_cases(1)) pts.push_back(run_case(c));

@@ -81,6 +81,8 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     const double max_strain = opt.max_strain > 0.0 ? opt.max_strain : detail::default_max_strain(opt.path);
     BiaxialResult r;
     r.path = opt.path;
+    if (opt.path == proportional) r.drive = resolved_drive(opt.proportional_drive, opt.target);
+    const bool shear_driven = opt.path == proportional && r.drive == ProportionalDrive::shear;
     const auto& p = model.particles();
     r.particles = p.size();
     const std::size_t events_before = model.events().size();
@@ -147,10 +149,14 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     auto sigma22 = [&]() { return platens_on_x ? -platens->stress() : edges.normal_stress(); };
     auto tau23 = [&]() { return edges.shear_stress(); };
     StressColumns<M> stress_columns(sigma22, tau23);
-    std::unique_ptr<RatioServo<M>> ratio_servo;
-    if (opt.path == proportional)
-        ratio_servo = std::make_unique<RatioServo<M>>(edges, sigma22, opt.target, opt.wave_modulus, opt.servo_alpha,
-                                                      opt.ratio_servo_speed_factor * v);
+    std::unique_ptr<EdgeServo<M>> ray_servo;  // proportional: the stress not driven follows the ray
+    if (opt.path == proportional && shear_driven)
+        ray_servo = std::make_unique<RayNormalServo<M>>(edges, sigma22, opt.target, opt.wave_modulus,
+                                                        opt.normal_servo_transits * r.loaded_length / r.wave_speed,
+                                                        opt.ratio_servo_speed_factor * v);
+    else if (opt.path == proportional)
+        ray_servo = std::make_unique<RatioServo<M>>(edges, sigma22, opt.target, opt.wave_modulus, opt.servo_alpha,
+                                                    opt.ratio_servo_speed_factor * v);
 
     // Pure shear (C2): sigma22 held at 0 by the edges' normal speed. Path A's shear stage keeps
     // the normal fixed: its held forces are taken from the pairs at one step, and a servo still
@@ -169,8 +175,8 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     const auto pace = std::max<std::int64_t>(1, static_cast<std::int64_t>(max_strain * steps_per_strain / opt.records));
 
     // The last stage: the stress whose peak is the strength rises on its monitor.
-    const double sign = opt.path == proportional && opt.target < 0.0 ? -1.0 : 1.0;
-    protocol::Monitor last = opt.path == shear || opt.path == path_b ? edges.shear_monitor()
+    const double sign = opt.path == proportional && opt.target < 0.0 ? -1.0 : 1.0;  // of the normal drive
+    protocol::Monitor last = opt.path == shear || opt.path == path_b || shear_driven ? edges.shear_monitor()
                              : opt.path == compression           ? platens->monitor()
                                                                  : edges.normal_monitor(sign);
     if (opt.path == compression) last.strain_column = "platen_strain";  // the monitor's own strain, not the interior fit's
@@ -212,12 +218,13 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
         case compression: drive_last = [&](double s) { platens->set_wall_speed(s); }; break;
         default: drive_last = [&](double s) { edges.drive_normal(sign * s); }; break;
     }
+    if (shear_driven) drive_last = [&](double s) { edges.drive_shear(s); };  // the ray servo moves the normal
     SoftStart<M> start_last(drive_last, v, soft), start_shear([&](double s) { edges.drive_shear(s), hold_edges_normal(); }, v, soft);
     if (opt.path == path_a) stages.front().begin = [&](M&) { start_shear.start(); };
     stages.push_back({"ramp", rel, {.target_strain = arm, .record_every = pace}, [&, offset, raw = last.strain](M&) {
                           *offset = raw();
                           if (opt.path == path_a) edges.hold_shear();
-                          if (opt.path == proportional) ratio_servo->start();
+                          if (ray_servo) ray_servo->start();
                           start_last.start();
                       }});
     stages.push_back({to_string(opt.path), rel,
@@ -228,7 +235,7 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
 
     std::vector<protocol::Loading<M>*> loadings{&start_shear, &start_last, &normal_servo, &edges};
     if (platens) loadings.push_back(platens.get());
-    if (ratio_servo) loadings.push_back(ratio_servo.get());
+    if (ray_servo) loadings.push_back(ray_servo.get());
     loadings.push_back(&stress_columns);
     loadings.push_back(&origin);
     DamageColumns<M> damage(model);  // counts along the curve (Figs 21-22 per record), from the load's start
@@ -253,7 +260,8 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     if (!r.preload_reached)
         r.warnings.push_back(fmt::format("[{}] the first stage stopped before its target {:.4g} Pa", label, opt.target));
     r.failed = fin.stop == protocol::StopReason::post_peak;
-    if (!r.failed && opt.path == path_b && fin.stop == protocol::StopReason::target_strain) r.end = StrengthEnd::strain_cap;
+    if (!r.failed && (opt.path == path_b || shear_driven) && fin.stop == protocol::StopReason::target_strain)
+        r.end = StrengthEnd::strain_cap;
     r.complete = (r.failed || r.end == StrengthEnd::strain_cap) && r.preload_reached;
     if (r.end == StrengthEnd::strain_cap)
         r.warnings.push_back(fmt::format("[{}] no {} % drop by its strain cap {}: the strength is the largest stress "
@@ -263,7 +271,7 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
         r.warnings.push_back(fmt::format("[{}] final failure ({} % below the peak) not reached by strain {}", label,
                                          100.0 * opt.final_drop, max_strain));
     const auto& ramp = r.stages[r.stages.size() - 2];
-    const double factor = opt.path == compression ? 1.0 : sign;  // the monitor's stress from its column
+    const double factor = opt.path == compression || shear_driven ? 1.0 : sign;  // the monitor's stress from its column
     auto rising = [&](std::size_t i) { return factor * r.records.at(i, last.stress_column); };
     // The strength: the largest stress of the last load at any step (the ramp's or after it).
     // The other component is read at the last record up to that step: after it the cracking
@@ -281,7 +289,12 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
         case shear:
         case path_b: r.peak.tau23 = r.strength; break;
         case compression: r.peak.sigma22 = -r.strength; break;
-        case proportional:  // on the ray the ratio servo holds: the record's tau23 scaled with sigma22
+        case proportional:  // on the ray the servo holds: the record's other component scaled with the driven one
+            if (shear_driven) {
+                if (rising(pk) != 0.0) r.peak.sigma22 *= r.strength / rising(pk);
+                r.peak.tau23 = r.strength;
+                break;
+            }
             if (rising(pk) != 0.0) r.peak.tau23 *= r.strength / rising(pk);
             [[fallthrough]];
         default: r.peak.sigma22 = sign * r.strength; break;
@@ -298,7 +311,7 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
         r.held = {std::abs(opt.target), 0.0, 1e300, -1e300, 0};
         for (std::size_t i = ramp.first_record; i <= pk; ++i) {
             const double s = std::abs(r.records.at(i, "sigma22_Pa"));
-            if (s < 0.1 * r.strength) continue;
+            if (s < 0.1 * std::abs(r.peak.sigma22)) continue;
             const double q = r.records.at(i, "tau23_Pa") / s;
             if (r.held.records++ == 0) r.held.at_start = q;
             r.held.min = std::min(r.held.min, q), r.held.max = std::max(r.held.max, q);

@@ -8,6 +8,10 @@
 //    edge separation), so with a shear stiffness of E_ref the error would shrink by alpha per
 //    step; E_ref (the wave modulus) is above the RVE's shear stiffness, so the servo
 //    under-corrects and converges instead of overshooting.
+//  - RayNormalServo: proportional loading the other way round, the shear driven and the edges'
+//    normal servoed so that sigma22 follows sign(ratio) x tau23 / |ratio|, with a time constant
+//    as NormalServo: per step (as RatioServo) it rang at its speed cap on the test lattice, the
+//    edge stress answering the edges' normal motion only a wave transit later.
 //  - NormalServo: pure edge shear. The edges' normal stays velocity-driven (so the edges move
 //    as rigid lines and the RVE cannot turn), at the speed that keeps sigma22 at a target (0 for
 //    C2): v = (target - sigma22) s / (2 E_ref tau), capped at max_speed. A speed v changes the
@@ -100,6 +104,23 @@ public:
                            return q * std::abs(s22()) - edges.shear_stress();
                        },
                        {.stiffness = stiffness, .alpha = alpha}, max_speed, "ratio servo") {}
+};
+
+// Proportional loading with the shear driven: the normal drive's error is
+// sign(ratio) tau23 / |ratio| - sigma22 (sigma22 tension positive; a ratio < 0 is the
+// compression side), with a time constant (> 0). Following a target that rises steadily it lags
+// by the time constant: a fraction T / t of the stress at time t into the load.
+template <class M>
+class RayNormalServo : public EdgeServo<M> {
+public:
+    RayNormalServo(protocol::Edges<M>& edges, std::function<double()> sigma22, double ratio, double stiffness,
+                   double time_constant, double max_speed)
+        : EdgeServo<M>(edges, protocol::Edges<M>::normal_axis,
+                       [&edges, s22 = std::move(sigma22), q = require_positive("ray normal servo |ratio|", std::abs(ratio)),
+                        sign = ratio < 0.0 ? -1.0 : 1.0] { return sign * std::abs(edges.shear_stress()) / q - s22(); },
+                       {.stiffness = stiffness,
+                        .time_constant = require_positive("ray normal servo time constant (s)", time_constant)},
+                       max_speed, "ray normal servo") {}
 };
 
 // Pure shear: the normal drive's error is target - sigma22, with a time constant (> 0).

@@ -13,8 +13,10 @@
 //                     and the edges pulled apart along x                   peak sigma22, tau23 held
 //   path_b            servo platens along x to sigma22 = -target, held by the servo, then
 //                     edge shear                                           peak tau23, sigma22 held
-//   proportional      tension (or compression, target < 0) along x with the edge shear servoed
-//                     so that tau23 = |target| x |sigma22| throughout      peak |sigma22|, its tau23
+//   proportional      on the ray tau23 = |target| x |sigma22|, tension (target > 0) or compression
+//                     (< 0) along x; one stress is driven, the other servoed to follow it
+//                     (ProportionalDrive): normal driven                  peak |sigma22|, its tau23
+//                                          shear driven                   peak tau23, its sigma22
 #include "crackle/core/error.hpp"
 #include "crackle/damage.hpp"
 #include "crackle/measure/crack_angle.hpp"
@@ -32,6 +34,33 @@ namespace crackle::experiment {
 
 enum class BiaxialPath : std::uint8_t { tension, shear, compression, path_a, path_b, proportional };
 
+// Proportional loading: which stress the edges drive at the loading speed; a servo makes the
+// other follow the ray. The driven one must be the one that fails: a servoed stress that cannot
+// rise any more (the shear, near a shear failure under compression) lets the driven one run on
+// past the point, off the ray (30 um RVE #1, ratio -0.684 with the normal driven: the peak on
+// ratio 0.40). automatic: the shear on the compression side (compression can always follow a
+// rising shear) and on shear-dominated tension rays (tau23 > sigma22), the normal on the others.
+// On the test lattice (Yt 32.6, St 13.2 MPa, 2e-4 per transit) the ratio at the peak missed its
+// target by, normal / shear driven: 0.5: 4.5 / 9.8 %, 1: 4.3 / 25 %, 2: 13 / 4.2 %, 4: 44 / 18 %
+// (near the shear axis neither holds it there within 10 %), -1.5: 44 / 6 %.
+enum class ProportionalDrive : std::uint8_t { automatic, normal, shear };
+
+constexpr const char* to_string(ProportionalDrive d) {
+    return d == ProportionalDrive::normal ? "normal" : d == ProportionalDrive::shear ? "shear" : "automatic";
+}
+
+inline ProportionalDrive parse_proportional_drive(std::string_view s) {
+    for (auto d : {ProportionalDrive::automatic, ProportionalDrive::normal, ProportionalDrive::shear})
+        if (s == to_string(d)) return d;
+    throw InvalidArgument(fmt::format("unknown proportional drive '{}' (automatic, normal, shear)", s));
+}
+
+// The drive a proportional test at `ratio` (BiaxialTest::target) uses.
+constexpr ProportionalDrive resolved_drive(ProportionalDrive d, double ratio) {
+    if (d != ProportionalDrive::automatic) return d;
+    return ratio < 0.0 || ratio > 1.0 ? ProportionalDrive::shear : ProportionalDrive::normal;
+}
+
 constexpr const char* to_string(BiaxialPath p) {
     switch (p) {
         case BiaxialPath::tension: return "tension";
@@ -44,8 +73,9 @@ constexpr const char* to_string(BiaxialPath p) {
     return "?";
 }
 
-// Which stress the strength is the peak of.
-constexpr const char* strength_kind(BiaxialPath p) {
+// Which stress the strength is the peak of (a proportional test's: its driven stress, on the ray).
+constexpr const char* strength_kind(BiaxialPath p, ProportionalDrive drive = ProportionalDrive::normal) {
+    if (p == BiaxialPath::proportional && drive == ProportionalDrive::shear) return "tau23_on_ray";
     switch (p) {
         case BiaxialPath::tension:
         case BiaxialPath::path_a: return "sigma22_tension";
@@ -58,7 +88,7 @@ constexpr const char* strength_kind(BiaxialPath p) {
 }
 
 // How the last stage ended. final_drop: the stress fell `final_drop` below its peak (paper 5.1).
-// strain_cap: a path_b case reached max_strain still standing. Under held compression, friction
+// strain_cap: a path_b case (or a shear-driven proportional one) reached max_strain still standing. Under held compression, friction
 // on the closed cracks can keep the shear stress rising with no peak. The strength is then the
 // largest stress up to the cap: a lower bound, flagged in every table and plot.
 enum class StrengthEnd : std::uint8_t { final_drop, strain_cap };
@@ -85,7 +115,8 @@ struct BiaxialTest {
     double final_drop = 0.2;           // final failure this far below the peak [paper 5.1]
     // Of the last stage; 0: 0.03 tension, path_a and proportional, 0.06 compression, 0.08 shear,
     // 0.03 path_b (its strain cap, see StrengthEnd; more than twice the peak strain of the 63 um
-    // path-B cases that did drop). Reached without the drop, only path_b is complete.
+    // path-B cases that did drop). Reached without the drop, only path_b and a shear-driven
+    // proportional test (compression rising with the shear, as path B's held one) are complete.
     double max_strain = 0.0;
     double soft_start_transits = 2.0;  // each drive reaches its speed linearly over this many transits
     double arm_transits = 5.0;         // the drop rule is armed after this many transits of the last load
@@ -95,6 +126,7 @@ struct BiaxialTest {
     // normal load by about ratio x E2/G23 (30 um RVE #1 at ratio 0.68: 1.8x), and at 2x the
     // servo lagged there: the case peaked on ratio 0.18.
     double ratio_servo_speed_factor = 10.0;
+    ProportionalDrive proportional_drive = ProportionalDrive::automatic;
     // path_a, path_b, proportional: the held quantity at the peak (tau23, sigma22, or the ratio
     // tau23/|sigma22|) within this fraction of its target, or the point is not on its path and
     // the run is incomplete.
@@ -103,7 +135,7 @@ struct BiaxialTest {
     // axis); false: fixed, as the paper's boundary particles driven at a constant velocity
     // (the shear band's dilatancy then loads sigma22 in compression). Path A fixes it.
     bool pure_shear = true;
-    double normal_servo_transits = 0.5;  // the normal servo's time constant in wave transits
+    double normal_servo_transits = 0.5;  // time constant, in wave transits, of the normal servos (C2, shear-driven proportional)
     std::int64_t records = 500;        // records aimed at per stage (up to max_strain)
     double step_limit = 5e8;
     double band_width = 0.0;           // m, of the crack band; 0: two mean radii
@@ -161,6 +193,7 @@ struct HeldBand {
 
 struct BiaxialResult {
     BiaxialPath path = BiaxialPath::tension;
+    ProportionalDrive drive = ProportionalDrive::normal;  // proportional: the one it used (never automatic)
     protocol::RecordTable records;  // loadings' columns; sigma22_Pa, tau23_Pa on every record
     std::vector<protocol::StageResult> stages;
     Stress22 peak;            // the stress state at the strength (peak of the last stage)

@@ -44,6 +44,7 @@ struct EnvelopePoint {
     std::size_t debonds = 0, matrix_cracks = 0, fibre_breaks = 0;      // up to the end of the run
     bool complete = false;
     StrengthEnd end = StrengthEnd::final_drop;  // strain_cap: the strength is a lower bound
+    ProportionalDrive drive = ProportionalDrive::normal;  // proportional: which stress was driven
 
     bool uniaxial() const { return path == BiaxialPath::tension || path == BiaxialPath::shear || path == BiaxialPath::compression; }
     // Where the criteria read this point: a uniaxial one on its own axis.
@@ -58,7 +59,8 @@ struct EnvelopePoint {
     void to_summary(io::JsonSummary& js) const {
         js.set("path", to_string(path)).set("seed", seed).set("target_Pa", target).set("fraction", fraction);
         js.set("sigma22_Pa", sigma22).set("tau23_Pa", tau23).set("strength_Pa", strength);
-        js.set("strength_kind", strength_kind(path)).set("strength_end", to_string(end));
+        js.set("strength_kind", strength_kind(path, drive)).set("strength_end", to_string(end));
+        if (path == BiaxialPath::proportional) js.set("drive", to_string(drive));
         js.set("crack_angle_deg", crack_angle_deg);
         js.set("debonds", debonds).set("matrix_cracks", matrix_cracks).set("fibre_breaks", fibre_breaks);
     }
@@ -72,6 +74,7 @@ EnvelopePoint envelope_point(const EnvelopeCase& c, const Result& r) {
     p.fibre_breaks = r.at_end.fibre_breaks();
     p.complete = r.complete;
     p.end = r.end;
+    p.drive = r.drive;
     return p;
 }
 
@@ -107,6 +110,13 @@ inline EnvelopePoint envelope_point_from_summary(const std::string& id,
             throw InvalidArgument(fmt::format("envelope case '{}': summary 'strength_end' is '{}', not final_drop or "
                                               "strain_cap", id, end->second));
         p.end = end->second == "strain_cap" ? StrengthEnd::strain_cap : StrengthEnd::final_drop;
+    }
+    // Proportional summaries written before the shear drive existed drove the normal.
+    const auto drive = std::find_if(values.begin(), values.end(), [](const auto& kv) { return kv.first == "drive"; });
+    if (drive != values.end()) {
+        p.drive = parse_proportional_drive(drive->second);
+        if (p.drive == ProportionalDrive::automatic)
+            throw InvalidArgument(fmt::format("envelope case '{}': summary 'drive' is automatic, not the drive used", id));
     }
     return p;
 }
@@ -150,7 +160,7 @@ inline void write_envelope_csv(const std::filesystem::path& path, std::span<cons
     for (const auto& p : pts) {
         const auto e = exposures(s, p);
         out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.id, to_string(p.path), p.seed, p.fraction,
-                           csv_number(p.sigma22), csv_number(p.tau23), csv_number(p.strength), strength_kind(p.path),
+                           csv_number(p.sigma22), csv_number(p.tau23), csv_number(p.strength), strength_kind(p.path, p.drive),
                            to_string(p.end),
                            csv_number(p.crack_angle_deg), p.debonds, p.matrix_cracks, p.fibre_breaks,
                            csv_number(e.hashin), csv_number(e.puck_paper), csv_number(e.puck_search));
