@@ -2,7 +2,8 @@
 // cases: stage 1 runs C1 tension, C2 (pure) shear and C3 compression of each RVE; stage 2 places
 // path A (tau23 = k St held, tension) and path B (sigma22 = -k Yc held, shear) from that RVE's
 // strengths. Cases run as worker processes (--workers) or MPI ranks; rerun to resume. Writes
-// envelope.csv, criteria.csv, envelope.svg, Fig 21-22 bar charts, summary.json, DIR/<case>/. RVEs
+// envelope.csv, criteria.csv, envelope.svg, Fig 21-22 bar charts, summary.json, DIR/<case>/
+// (--compare-paths: stage 3, proportional loading through each path-A/B point, paths.csv). RVEs
 // from the calibrated materials (--parameters, --sigma0), named with digests in settings.txt.
 //   biaxial_envelope --quick --out out/envelope_quick          (30 um RVE #1, 7 points)
 //   biaxial_envelope --paper --seeds 3 --out out/envelope      (63 um RVEs #1-#3, 13 points each)
@@ -126,12 +127,14 @@ int main(int argc, char** argv) {
     CLI::App app{"Transverse failure envelope of fibre RVEs (paper 5.1, Fig 18) as a resumable sweep", "biaxial_envelope"};
     Settings s;
     examples::CommonOptions c{.out = "out/biaxial_envelope"};
-    bool quick = false, paper = false, tiny = false;
+    bool quick = false, paper = false, tiny = false, compare_paths = false;
     unsigned workers = 0;
     std::int64_t every = 0;
     app.add_flag("--quick", quick, "30 um RVE, 7 points, rate 2e-4 per transit (the default)");
     app.add_flag("--paper", paper, "63 um RVE, 13 points as Fig 18, rate 3.33e-5 per transit (C2: 1.11e-5, path A: 3.7e-6), dt factor 1");
     app.add_flag("--tiny", tiny)->group("");  // the ctest's: 15 um, 5 points
+    app.add_flag("--compare-paths", compare_paths, "then proportional loading along the ray through each path-A and "
+                                                   "path-B point (paths.csv: the loading paths at the same points)");
     add_settings(app, s);
     app.add_option("--seeds", s.seeds, "RVEs #seed .. #seed+N-1, each its own envelope")->check(CLI::Range(1, 100));
     app.add_option("--workers", workers, "cases at a time (default: one per core; under mpirun one per rank)");
@@ -143,6 +146,7 @@ int main(int argc, char** argv) {
     return examples::run_main(argc, argv, app, [&] {
         if (quick + paper + tiny > 1) throw InvalidArgument("--quick, --paper and --tiny: give one of them");
         auto plan = paper ? EnvelopePlan::paper() : tiny ? EnvelopePlan{{0.3}, {0.3}} : EnvelopePlan::quick();
+        plan.compare_paths = compare_paths;
         if (app.count("--size-um") == 0) s.size_um = paper ? 63.0 : tiny ? 15.0 : 30.0;
         // --paper at rates checked at 63 um (docs/envelope.md): 3x slower moves C1 by 0.7 %, C3
         // by 0.3 % and B0.2 by 0.6 % at 3.33e-5, but C2 by 6.6 % (1.11e-5 is within 1 % of 9x

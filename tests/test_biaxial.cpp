@@ -140,79 +140,89 @@ TEST_CASE("biaxial: C2 with the edges' normal fixed reacts in sigma22; servoed i
     CHECK(worst < 0.10 * servo.peak.tau23);
 }
 
+// Proportional loading at 5e-5 per transit (a quarter of the other tests' rate: at 2e-4 the
+// lattice peaks within a few hundred steps, faster than any servo settles).
+namespace {
+BiaxialResult run_ray(double ratio, ProportionalDrive drive) {
+    auto m = test::breakable_hex_lattice();
+    BiaxialTest t{.path = BiaxialPath::proportional, .target = ratio, .strain_per_transit = 5e-5};
+    t.proportional_drive = drive;
+    auto r = run_biaxial_test(m, t);
+    MESSAGE("ratio " << ratio << ", " << std::string(to_string(r.drive)) << " driven: sigma22 " << r.peak.sigma22 * 1e-6
+                     << " MPa, tau23 " << r.peak.tau23 * 1e-6 << " MPa, strength " << r.strength * 1e-6 << " ("
+                     << std::string(strength_kind(r.path, r.drive)) << "), held [" << r.held.min << ", " << r.held.max
+                     << "], error at the peak " << r.held_error_at_peak << ", " << r.steps << " steps");
+    for (const auto& w : r.warnings) MESSAGE(w);
+    return r;
+}
+
+// The largest |tau23 / |sigma22| / ratio - 1| over the records from where the driven stress passed
+// half its peak up to the peak: the ray where it matters (early on, the servo is still catching up).
+double worst_ratio_error_past_half(const BiaxialResult& r, double ratio) {
+    const bool shear = r.drive == ProportionalDrive::shear;
+    double worst = 0.0;
+    const auto& st = r.stages.back();
+    for (std::size_t i = r.stages[r.stages.size() - 2].first_record; i <= st.peak_record; ++i) {
+        const double s = std::abs(r.records.at(i, "sigma22_Pa")), t = r.records.at(i, "tau23_Pa");
+        if ((shear ? t : s) < 0.5 * r.strength) continue;
+        worst = std::max(worst, std::abs(t / s / std::abs(ratio) - 1.0));
+    }
+    return worst;
+}
+}  // namespace
+
 TEST_CASE("biaxial: proportional loading keeps its stress ratio") {
-    const auto p = run(BiaxialPath::proportional, 0.5);
+    const auto p = run_ray(0.5, ProportionalDrive::automatic);
+    CHECK(p.drive == ProportionalDrive::normal);  // a tension-dominated ray: the normal driven
     CHECK(p.complete);
     REQUIRE(p.held.records > 10);
-    CHECK(p.held.worst_relative() < 0.25);  // the servo lags the rising normal load early on
-    CHECK(p.peak.tau23 / p.peak.sigma22 == doctest::Approx(0.5).epsilon(0.1));
+    CHECK(p.peak.tau23 / p.peak.sigma22 == doctest::Approx(0.5).epsilon(0.03));  // measured 1.5 %
     CHECK(p.held_error_at_peak == doctest::Approx(std::abs(p.peak.tau23 / p.peak.sigma22 / 0.5 - 1.0)));
-    CHECK(p.held_error_at_peak < BiaxialTest{}.held_tolerance);
+    CHECK(worst_ratio_error_past_half(p, 0.5) < 0.1);  // measured 5.8 %
+    CHECK(p.held.worst_relative() < 0.5);  // the servo catches up from rest early on (measured 41 %)
 
-    // On the compression side too, with the ratio servo's own speed cap.
-    const auto c = run(BiaxialPath::proportional, -0.3);
+    // On the compression side the shear is driven (below).
+    const auto c = run_ray(-0.3, ProportionalDrive::automatic);
+    CHECK(c.drive == ProportionalDrive::shear);
     CHECK(c.complete);
     CHECK(c.peak.sigma22 < 0.0);
-    CHECK(std::abs(c.peak.tau23 / c.peak.sigma22) == doctest::Approx(0.3).epsilon(0.1));
+    CHECK(c.strength == c.peak.tau23);
+    CHECK(std::abs(c.peak.tau23 / c.peak.sigma22) == doctest::Approx(0.3).epsilon(0.01));  // measured 0.13 %
+    CHECK(worst_ratio_error_past_half(c, -0.3) < 0.01);
 }
 
 // A shear-dominated ray on the compression side: with the normal driven the shear cannot follow
-// it near a shear failure and the point leaves its ray (here 44 % off); the shear driven and the
-// normal servoed (the automatic choice there) holds it (6 % at the peak, where the shear band's
-// dilatancy pushes on the edges faster than the servo's time constant lets it back off).
-TEST_CASE("biaxial: proportional loading on a shear-dominated compression ray drives the shear") {
-    const double ratio = -1.5;
-    auto run_with = [&](ProportionalDrive d) {
-        auto m = test::breakable_hex_lattice();
-        BiaxialTest t{.path = BiaxialPath::proportional, .target = ratio, .strain_per_transit = 2e-4};
-        t.proportional_drive = d;
-        auto r = run_biaxial_test(m, t);
-        MESSAGE(std::string(to_string(r.drive)) << " driven: sigma22 " << r.peak.sigma22 * 1e-6 << " MPa, tau23 " << r.peak.tau23 * 1e-6
-                                   << " MPa, strength " << r.strength * 1e-6 << " (" << std::string(strength_kind(r.path, r.drive))
-                                   << "), held [" << r.held.min << ", " << r.held.max << "], error at the peak "
-                                   << r.held_error_at_peak << ", " << r.steps << " steps");
-        for (const auto& w : r.warnings) MESSAGE(w);
-        return r;
-    };
-    const double automatic_tolerance = BiaxialTest{}.held_tolerance;
-    const auto automatic = run_with(ProportionalDrive::automatic);
+// it near a shear failure and the point leaves its ray (ratio -1.5: 46 % off at the peak, -0.3:
+// 17 %); the shear driven and the normal servoed (the automatic choice there) holds it.
+TEST_CASE("biaxial: proportional loading on a compression ray drives the shear") {
+    const auto automatic = run_ray(-1.5, ProportionalDrive::automatic);
     CHECK(automatic.drive == ProportionalDrive::shear);
     CHECK(automatic.complete);
     CHECK(automatic.failed);
     CHECK(automatic.peak.sigma22 < 0.0);
     CHECK(automatic.strength == automatic.peak.tau23);
-    CHECK(automatic.held_error_at_peak < automatic_tolerance);
-    CHECK(std::abs(automatic.peak.tau23 / automatic.peak.sigma22) == doctest::Approx(1.5).epsilon(automatic_tolerance));
-    REQUIRE(automatic.held.records > 10);
-    CHECK(automatic.held.min > 1.1);  // on its ray from the start of the load (the lag: up to +32 % early)
-    CHECK(automatic.held.max < 2.2);  // measured 1.22-1.98
-    const auto normal = run_with(ProportionalDrive::normal);
-    CHECK(normal.drive == ProportionalDrive::normal);
-    CHECK(normal.failed);
-    CHECK(normal.held_error_at_peak > 0.3);
-    CHECK_FALSE(normal.complete);
+    CHECK(automatic.held_error_at_peak < 0.01);  // measured 0.02 %
+    CHECK(worst_ratio_error_past_half(automatic, -1.5) < 0.1);  // measured 7.9 %
+    for (double ratio : {-1.5, -0.3}) {
+        const auto normal = run_ray(ratio, ProportionalDrive::normal);
+        CHECK(normal.drive == ProportionalDrive::normal);
+        CHECK(normal.failed);
+        CHECK(normal.held_error_at_peak > 0.1);
+        CHECK_FALSE(normal.complete);
+    }
 }
 
-// On the tension side, a shear-dominated ray (tau23 = 2 sigma22) is held with the shear driven
-// (the automatic choice above ratio 1) and missed with the normal driven (13 %).
+// On the tension side, a shear-dominated ray (tau23 = 2 sigma22): the shear driven (the automatic
+// choice above ratio 1) holds it closer than the normal driven (0.05 % against 2.6 %; at 2e-4 per
+// transit 4 % against 13 %). Near the shear axis (ratio 4) neither holds it within 10 %.
 TEST_CASE("biaxial: proportional loading on a shear-dominated tension ray drives the shear") {
-    auto run_with = [](ProportionalDrive d) {
-        auto m = test::breakable_hex_lattice();
-        BiaxialTest t{.path = BiaxialPath::proportional, .target = 2.0, .strain_per_transit = 2e-4};
-        t.proportional_drive = d;
-        return run_biaxial_test(m, t);
-    };
-    const auto automatic = run_with(ProportionalDrive::automatic);
-    MESSAGE("shear driven: sigma22 " << automatic.peak.sigma22 * 1e-6 << " MPa, tau23 " << automatic.peak.tau23 * 1e-6
-                                     << " MPa, error at the peak " << automatic.held_error_at_peak);
+    const auto automatic = run_ray(2.0, ProportionalDrive::automatic);
     CHECK(automatic.drive == ProportionalDrive::shear);
     CHECK(automatic.complete);
     CHECK(automatic.peak.sigma22 > 0.0);
-    CHECK(automatic.peak.tau23 / automatic.peak.sigma22 == doctest::Approx(2.0).epsilon(BiaxialTest{}.held_tolerance));
-    const auto normal = run_with(ProportionalDrive::normal);
-    MESSAGE("normal driven: error at the peak " << normal.held_error_at_peak);
-    CHECK(normal.held_error_at_peak > BiaxialTest{}.held_tolerance);
-    CHECK_FALSE(normal.complete);
+    CHECK(automatic.held_error_at_peak < 0.01);
+    const auto normal = run_ray(2.0, ProportionalDrive::normal);
+    CHECK(normal.held_error_at_peak > 2.0 * automatic.held_error_at_peak);
 }
 
 TEST_CASE("biaxial: a point off its path at the peak is not complete, and says why") {

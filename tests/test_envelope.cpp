@@ -11,6 +11,7 @@
 #include "crackle/experiment/biaxial.hpp"
 #include "crackle/experiment/envelope_plot.hpp"
 #include "crackle/experiment/envelope_sweep.hpp"
+#include "crackle/experiment/path_comparison.hpp"
 #include "crackle/specimen/hex_lattice.hpp"
 
 #include <doctest/doctest.h>
@@ -147,7 +148,7 @@ TEST_CASE("envelope point from a summary: a proportional point's drive read, abs
     CHECK_THROWS_WITH_AS(parse_proportional_drive("diagonal"), doctest::Contains("'diagonal'"), InvalidArgument);
 }
 
-TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 and C3; a planned path-B point holds its sigma22") {
+TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 and C3; a planned path-B point holds its sigma22, and proportional loading through it its ray") {
     std::vector<EnvelopePoint> pts;
     for (const auto& c : uniaxial_cases(1)) pts.push_back(run_case(c));
     for (const auto& p : pts) CHECK(p.complete);
@@ -177,6 +178,37 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
     CHECK(pb.sigma22 == doctest::Approx(-0.4 * s.Yc).epsilon(0.02));
     CHECK(pb.tau23 > 0.0);
     pts.push_back(pb);
+
+    // Stage 3 (compare_paths): proportional loading along the ray through the path-B point.
+    const auto through = proportional_cases_through(pts, 1);
+    REQUIRE(through.size() == 1);  // the uniaxial points have no ray of their own
+    CHECK(through[0].id == "s1_PB0.4");
+    CHECK(through_id(through[0].id) == "s1_B0.4");
+    CHECK(through[0].target == doctest::Approx(-pb.tau23 / std::abs(pb.sigma22)));
+    CHECK(proportional_cases_through(pts, 2).empty());
+    const auto pp = run_case(through[0]);
+    CHECK(pp.complete);
+    CHECK(pp.drive == ProportionalDrive::shear);
+    CHECK(pp.sigma22 < 0.0);
+    CHECK(pp.tau23 / pp.sigma22 == doctest::Approx(through[0].target).epsilon(BiaxialTest{}.held_tolerance));
+    auto with_ray = pts;
+    with_ray.push_back(pp);
+    const auto paths = path_comparisons(with_ray);
+    REQUIRE(paths.size() == 1);
+    CHECK(paths[0].through.id == "s1_B0.4");
+    MESSAGE("path B point (" << pb.sigma22 * 1e-6 << ", " << pb.tau23 * 1e-6 << ") MPa, proportional through it ("
+                             << pp.sigma22 * 1e-6 << ", " << pp.tau23 * 1e-6 << "): radius ratio " << paths[0].radius_ratio());
+    CHECK(paths[0].radius_ratio() == doctest::Approx(std::hypot(pp.sigma22, pp.tau23) / std::hypot(pb.sigma22, pb.tau23)));
+    const auto dir = test::fresh_test_dir("envelope_paths");
+    write_paths_csv(dir / "paths.csv", paths);
+    std::ifstream in(dir / "paths.csv");
+    std::string header, row;
+    std::getline(in, header), std::getline(in, row);
+    CHECK(header.rfind("case,through,through_path,seed,ratio_target,ratio_at_peak,drive,", 0) == 0);
+    CHECK(row.rfind("s1_PB0.4,s1_B0.4,path_b,1,", 0) == 0);
+    CHECK(row.find(",shear,") != std::string::npos);
+    const std::string with_p = envelope_plot(with_ray, rows, "lattice").svg();
+    CHECK(with_p.find("DEM proportional") != std::string::npos);
 
     const std::string svg = envelope_plot(pts, rows, "lattice").svg();
     for (const char* name : {"Hashin", "Puck, paper Eq 35", "Puck, plane search", "DEM C1-C3", "DEM path B"})

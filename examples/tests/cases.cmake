@@ -201,6 +201,13 @@ if(TARGET biaxial_envelope)
                              s1_C1/summary.json s1_C1/curve.csv s1_C1/damage.svg s1_A0.3/curve.csv s1_B0.3/damage.svg
                              s2_C3/summary.json s2_B0.3/summary.json
                        ARGS --tiny --seeds 2 --workers 2 --quiet --out %WORK%/out)
+  # Stage 3: proportional loading along the rays through the path-A and path-B points (paths.csv).
+  # At 5e-5 per transit: at --tiny's 2e-4 the 15 um RVE's stress noise left the tension-side ray
+  # 18 % off at the peak, which is reported as a failed case (test_biaxial covers the drives).
+  crackle_example_test(envelope_compare_paths biaxial_envelope EXIT 0 EXPECT "7 of 7 cases" NO_ROW TIMEOUT 400
+                       SUMMARY cases paths_compared paths_radius_ratio_min paths_radius_ratio_max
+                       FILES envelope.csv paths.csv s1_PA0.3/summary.json s1_PB0.3/curve.csv s1_PB0.3/damage.svg
+                       ARGS --tiny --compare-paths --rate 5e-5 --workers 2 --quiet --out %WORK%/out)
 endif()
 
 # The RVE-size study (Fig 9): bad sizes, fractions and folders refused by name; one 25 um RVE

@@ -156,6 +156,12 @@ public:
         crackle::check_masses(particles_);  // set by hand, maybe
         return time_step_.critical(particles_, stiffness());
     }
+    // The stiffness acting on each particle (N/m, N m/rad) from its pairs (bonds, contact
+    // candidates) and walls, as the critical step sees it; servos take their gains from it. O(pairs).
+    ParticleStiffness stiffness_on_particles() {
+        prepare();
+        return stiffness();
+    }
     // Use a fixed dt. It must not exceed safety x critical, unless density scaling is on,
     // in which case masses of the particles that limit the step are scaled up to fit.
     TimeStepReport set_time_step(double dt, TimeStepOptions opt = {}) {

@@ -151,11 +151,10 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     StressColumns<M> stress_columns(sigma22, tau23);
     std::unique_ptr<EdgeServo<M>> ray_servo;  // proportional: the stress not driven follows the ray
     if (opt.path == proportional && shear_driven)
-        ray_servo = std::make_unique<RayNormalServo<M>>(edges, sigma22, opt.target, opt.wave_modulus,
-                                                        opt.normal_servo_transits * r.loaded_length / r.wave_speed,
+        ray_servo = std::make_unique<RayNormalServo<M>>(edges, sigma22, opt.target, opt.servo_alpha,
                                                         opt.ratio_servo_speed_factor * v);
     else if (opt.path == proportional)
-        ray_servo = std::make_unique<RatioServo<M>>(edges, sigma22, opt.target, opt.wave_modulus, opt.servo_alpha,
+        ray_servo = std::make_unique<RatioServo<M>>(edges, sigma22, opt.target, opt.servo_alpha,
                                                     opt.ratio_servo_speed_factor * v);
 
     // Pure shear (C2): sigma22 held at 0 by the edges' normal speed. Path A's shear stage keeps

@@ -135,7 +135,7 @@ struct BiaxialTest {
     // axis); false: fixed, as the paper's boundary particles driven at a constant velocity
     // (the shear band's dilatancy then loads sigma22 in compression). Path A fixes it.
     bool pure_shear = true;
-    double normal_servo_transits = 0.5;  // time constant, in wave transits, of the normal servos (C2, shear-driven proportional)
+    double normal_servo_transits = 0.5;  // the normal servo's time constant in wave transits
     std::int64_t records = 500;        // records aimed at per stage (up to max_strain)
     double step_limit = 5e8;
     double band_width = 0.0;           // m, of the crack band; 0: two mean radii

@@ -8,11 +8,13 @@
 // Case files: curve.csv (the record table as it is written, sigma22_Pa and tau23_Pa on every
 // record) and damage.svg/png (the events since loading began, on the RVE as it ended).
 // Envelope files: envelope.csv, criteria.csv, envelope.svg, debonds.svg, matrix_cracks.svg
-// (each SVG with a PNG where a converter is installed).
+// (each SVG with a PNG where a converter is installed), and paths.csv when proportional points
+// run through path-A / path-B points (path_comparison.hpp).
 #include "crackle/damage.hpp"
 #include "crackle/experiment/biaxial.hpp"
 #include "crackle/experiment/envelope_plot.hpp"
 #include "crackle/experiment/envelope_sweep.hpp"
+#include "crackle/experiment/path_comparison.hpp"
 #include "crackle/io/json.hpp"
 #include "crackle/io/png.hpp"
 #include "crackle/specimen/rve.hpp"
@@ -96,6 +98,7 @@ inline void write_envelope_files(const std::filesystem::path& dir, std::span<con
     detail::write_svg_and_png(dir / "matrix_cracks.svg",
                               bar_chart_svg(title + ": matrix cracks per case (Fig 22)", "matrix cracks",
                                             damage_bars(pts, [](const EnvelopePoint& p) { return p.matrix_cracks; }), "#333333"));
+    if (const auto paths = path_comparisons(pts); !paths.empty()) write_paths_csv(dir / "paths.csv", paths);
 }
 
 // The driver's summary of a finished sweep, after the `js` it is given (the run's settings):
@@ -112,6 +115,11 @@ inline io::JsonSummary envelope_summary(const std::filesystem::path& dir, Envelo
         } catch (const InvalidArgument& e) {
             problems.push_back(e.what());
         }
+    if (const auto paths = path_comparisons(pts); !paths.empty()) {  // stage 3 (compare_paths)
+        double lo = 1e300, hi = -1e300;
+        for (const auto& c : paths) lo = std::min(lo, c.radius_ratio()), hi = std::max(hi, c.radius_ratio());
+        js.set("paths_compared", paths.size()).set("paths_radius_ratio_min", lo).set("paths_radius_ratio_max", hi);
+    }
     js.set("wall_s", wall_seconds).set("complete", problems.empty());
     for (std::size_t i = 0; i < problems.size(); ++i) js.set(fmt::format("problem_{}", i + 1), problems[i]);
     return js;

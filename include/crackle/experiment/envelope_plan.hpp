@@ -3,7 +3,9 @@
 // uniaxial C1 tension, C2 shear and C3 compression of each RVE; stage 2 the intermediate
 // points, placed from that RVE's own stage-1 strengths: path A holds tau23 = k x St and pulls,
 // path B holds sigma22 = -k x Yc and shears, each k strictly between 0 and 1, so that every
-// intermediate point lies between the uniaxial ones.
+// intermediate point lies between the uniaxial ones. With compare_paths, stage 3 loads the RVE
+// proportionally along the ray through each complete path-A and path-B point
+// (envelope_sweep.hpp), so the loading paths meet at the same points.
 //
 //   auto plan = experiment::EnvelopePlan::quick();
 //   auto first = experiment::uniaxial_cases(seed);                      // run these, then
@@ -43,12 +45,16 @@ inline double case_rate(BiaxialPath p, double rate, double shear_rate, double pa
 struct EnvelopePlan {
     std::vector<double> path_a_fractions;  // tau23 = k St, then tension
     std::vector<double> path_b_fractions;  // sigma22 = -k Yc, then shear
+    bool compare_paths = false;            // stage 3: proportional loading through the stage-2 points
 
     // About 7 points: the three uniaxial ones and two on each path.
     static EnvelopePlan quick() { return {{0.3, 0.6}, {0.3, 0.6}}; }
     // 13 points as Fig 18: C1-C3, A1-A3 (Part A), B1-B7 (Part B).
     static EnvelopePlan paper() { return {{0.3, 0.55, 0.8}, {0.1, 0.2, 0.35, 0.5, 0.65, 0.75, 0.85}}; }
-    std::size_t points() const { return 3 + path_a_fractions.size() + path_b_fractions.size(); }
+    std::size_t points() const {
+        const std::size_t between = path_a_fractions.size() + path_b_fractions.size();
+        return 3 + between + (compare_paths ? between : 0);
+    }
 };
 
 inline void validate(const EnvelopePlan& p) {
@@ -58,6 +64,18 @@ inline void validate(const EnvelopePlan& p) {
     };
     check(p.path_a_fractions, "envelope path A fraction of St");
     check(p.path_b_fractions, "envelope path B fraction of Yc");
+}
+
+// The id of stage 3's proportional case through the point `id` (s1_A0.3 -> s1_PA0.3), and back
+// (empty when `id` is not one).
+inline std::string proportional_id(const std::string& id) {
+    const auto at = id.find('_');
+    if (at == std::string::npos) throw InvalidArgument(fmt::format("envelope case id '{}': no '_'", id));
+    return id.substr(0, at + 1) + "P" + id.substr(at + 1);
+}
+inline std::string through_id(const std::string& proportional) {
+    const auto at = proportional.find("_P");
+    return at == std::string::npos ? std::string() : proportional.substr(0, at + 1) + proportional.substr(at + 2);
 }
 
 inline std::vector<EnvelopeCase> uniaxial_cases(std::uint64_t seed) {

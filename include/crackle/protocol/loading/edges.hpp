@@ -85,6 +85,7 @@ public:
     double edge_length() const { return length_; }
     double separation() const { return separation_; }
     EdgeControl control(int axis) const { return control_[axis]; }
+    double speed(int axis) const { return speed_[axis]; }  // m/s of a velocity-driven axis (0 otherwise)
 
     void drive_shear(double v) { drive(shear_axis, v); }
     void drive_normal(double v) { drive(normal_axis, v); }
