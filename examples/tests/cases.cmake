@@ -185,6 +185,9 @@ if(TARGET biaxial_envelope)
   # the flag (it once re-executed the rebuilt argv, which started the driver on the case's options).
   crackle_example_test(envelope_case_by_hand biaxial_envelope EXIT 1 EXPECT "unknown biaxial path 'sideways'" NO_ROW
                        ARGS --crackle-sweep-case --id s1_C9 --path sideways --out %WORK%/case)
+  crackle_example_test(envelope_case_bad_drive biaxial_envelope EXIT 1 EXPECT "unknown proportional drive 'sideways'" NO_ROW
+                       ARGS --crackle-sweep-case --id s1_P1 --path proportional --target -0.5 --proportional-drive sideways
+                            --out %WORK%/case)
   # One envelope case (15 um RVE #1, path B: servo-held compression to 20 MPa, then shear), as
   # the sweep runs it, killed in flight and run again: it resumes from its folder's checkpoints.
   add_test(NAME example_envelope_case_resume
