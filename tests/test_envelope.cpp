@@ -27,6 +27,10 @@ using namespace crackle::experiment;
 
 namespace {
 
+bool svg_of_pts_without_rays_has_no_rays(const std::vector<EnvelopePoint>& pts, const std::vector<CriteriaRow>& rows) {
+    return envelope_plot(pts, rows, "lattice").svg().find("proportional rays") == std::string::npos;
+}
+
 // Runs the case on a fresh lattice and brings its point back through summary.json's text.
 EnvelopePoint run_case(const EnvelopeCase& c) {
     auto m = test::breakable_hex_lattice();
@@ -209,6 +213,8 @@ TEST_CASE("envelope of a lattice: Hashin through its own C1-C3, Puck through C1 
     CHECK(row.find(",shear,") != std::string::npos);
     const std::string with_p = envelope_plot(with_ray, rows, "lattice").svg();
     CHECK(with_p.find("DEM proportional") != std::string::npos);
+    CHECK(with_p.find("proportional rays") != std::string::npos);
+    CHECK(svg_of_pts_without_rays_has_no_rays(pts, rows));
 
     const std::string svg = envelope_plot(pts, rows, "lattice").svg();
     for (const char* name : {"Hashin", "Puck, paper Eq 35", "Puck, plane search", "DEM C1-C3", "DEM path B"})

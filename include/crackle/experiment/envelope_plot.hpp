@@ -17,7 +17,9 @@
 namespace crackle::experiment {
 
 // MPa axes; one marker series per kind of point (uniaxial, path A, path B, other); a point whose
-// strength is only a lower bound (no drop by the strain cap) is a ring.
+// strength is only a lower bound (no drop by the strain cap) is a ring. Each complete
+// proportional point has its ray drawn from the origin (thin, dotted), so that the path-A or
+// path-B point it runs through (envelope stage 3) shows where the paths meet.
 inline io::LinePlot envelope_plot(std::span<const EnvelopePoint> pts, std::span<const CriteriaRow> rows,
                                   const std::string& title) {
     io::LinePlot plot;
@@ -45,6 +47,11 @@ inline io::LinePlot envelope_plot(std::span<const EnvelopePoint> pts, std::span<
          [](const EnvelopePoint& p) { return p.path == BiaxialPath::path_b; }, "#0072b2", hollow},
         {"DEM proportional", [](const EnvelopePoint& p) { return p.path == BiaxialPath::proportional; }, "#009e73", !hollow},
     };
+    std::vector<double> rx, ry;  // the rays: origin, point, break
+    for (const auto& p : pts)
+        if (p.complete && p.path == BiaxialPath::proportional)
+            rx.insert(rx.end(), {0.0, p.sigma22 * 1e-6, std::nan("")}), ry.insert(ry.end(), {0.0, p.tau23 * 1e-6, std::nan("")});
+    if (!rx.empty()) plot.add_series("proportional rays", rx, ry, {.colour = "#999999", .line_width = 0.8, .dash = "1 3"});
     double top = 0.0;  // MPa, the highest curve or point
     for (const auto& r : rows)
         for (const auto& v : {r.hashin, r.puck_paper, r.puck_search})
@@ -58,7 +65,7 @@ inline io::LinePlot envelope_plot(std::span<const EnvelopePoint> pts, std::span<
             plot.add_series(k.name, x, y,
                             {.colour = k.colour, .line_width = 0.0, .markers = true, .marker_radius = 4.5, .hollow = k.bound});
     }
-    // Headroom above the data for the legend (seven rows, a third of the height): in the data's
+    // Headroom above the data for the legend (up to nine rows, a third of the height): in the data's
     // own range every corner held a curve, and the legend hid Hashin's lower-left branch.
     if (top > 0.0) plot.ylim(0.0, 1.5 * top);
     return plot;
