@@ -196,6 +196,14 @@ if(TARGET biaxial_envelope)
                    -DEVERY=2000 -DKILL_WHEN=checkpoint.bin -DFILES=curve.csv -DSAME_SUMMARY=ON -DRERUN=ON
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
   set_tests_properties(example_envelope_case_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
+  # The same for a shear-driven proportional case: the ray servo's state (speed, edge stiffness,
+  # steps since it was summed) travels in the checkpoint, and the resumed run ends as one never stopped.
+  add_test(NAME example_envelope_proportional_resume
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:biaxial_envelope> -DWORK=${CRACKLE_WORK}/envelope_proportional_resume
+                   "-DARGS=--crackle-sweep-case --id s1_P1 --path proportional --target -0.75 --fraction 0 --seed 1 --size-um 15 --rate 1e-4 --dt-factor 2 --threads 1"
+                   -DEVERY=2000 -DKILL_WHEN=checkpoint.bin -DFILES=curve.csv -DSAME_SUMMARY=ON -DRERUN=ON
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
+  set_tests_properties(example_envelope_proportional_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
   # Two RVEs (--seeds 2): each gets its own C1-C3 and its own points (test_envelope checks the
   # placement per seed); the criteria take the means.
   crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "10 of 10 cases" NO_ROW TIMEOUT 400
