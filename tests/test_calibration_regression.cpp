@@ -12,6 +12,9 @@
 // the same forces, summed in another order, so the sample and the runs differ in the last bits
 // and the calibration lands elsewhere within its tolerances): alpha 2.06105 -> 2.06011,
 // kn 3.88418e9 -> 3.88467e9, bond strength 261.277 -> 261.759 MPa.
+// Not re-pinned when the probes dropped their zero-strain state and the strength factors became
+// 1.02 / 1.06 (issue 10: the calibration in fewer rounds): bond strength 261.759 -> 260.853 MPa,
+// inside the pin; on this sample neither factor run lands, so the fit and verification run.
 #include "test_support.hpp"
 
 #include "crackle/io/json.hpp"
@@ -144,4 +147,33 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
     }
     CHECK(lines.size() == c.evaluations.size() + 1);  // and the G comparison line
     MESSAGE("side by side: " << c.wall_seconds << " s against " << r.wall_seconds << " s one after another");
+}
+
+TEST_CASE("calibration: a strength-factor run within the tolerance is the result, and no verification runs") {
+    specimen::PackingSpec spec;
+    spec.width = 10e-6;
+    spec.seed = 3;
+    spec.contact_modulus = 3.12e9;
+    spec.density = 1200.0;
+    const auto pk = specimen::pack_radius_expansion(spec);
+    protocol::CalibrationOptions o;
+    o.elastic.strain_rate = o.shear.strain_rate = 1e4;
+    o.strength.strain_rate = 3e4;
+    // On this sample the first run (72 MPa) peaks at 39.07 MPa, so the prediction through the
+    // origin is 221.1 MPa and the case above verifies 260.85 MPa -> 118.77 MPa: a factor of 1.18
+    // lands within 2 %, 1.30 far above.
+    o.strength_factors = {1.18, 1.30};
+    o.concurrent_tests = 2;
+    const auto r = protocol::calibrate(pk, 1200.0, o);
+    std::vector<const protocol::Evaluation*> runs;
+    for (const auto& e : r.evaluations)
+        if (e.stage == protocol::CalibrationStage::strength) runs.push_back(&e);
+    REQUIRE(runs.size() == 3);  // the first run and the two factor runs: no verification
+    CHECK(r.strength_calibrated);
+    CHECK(rel_diff(r.strength, 120e6) <= o.strength_tolerance);
+    CHECK(r.strength == runs[1]->result.peak_stress);  // the 1.18 run, the one within 2 %
+    CHECK(r.material.tensile_strength == runs[1]->material.tensile_strength);
+    CHECK(rel_diff(runs[1]->material.tensile_strength, 1.18 * 72e6 * 120e6 / runs[0]->result.peak_stress) < 1e-12);
+    CHECK(r.platen.youngs_modulus > 0.0);  // the platen test ran alone, in the verification's slot
+    CHECK(r.G > 0.0);
 }

@@ -90,6 +90,19 @@ TEST_CASE("homogeneous strain: a calibrated bonded packing is linear at 1e-5, bi
     CHECK(rel_diff(small.secant_C22_tension, small.secant_C22_compression) < 0.01);
     CHECK(large.secant_C22_compression > 1.04 * large.secant_C22_tension);
     CHECK(large.C66 < small.C66);
+    // Without the zero-strain probe (the calibration's setting): the locked-in stress it takes off
+    // cancels in the central differences, so the constants agree to rounding; six probes, each
+    // with its raw stress, and no secants.
+    const auto bare = protocol::tangent_stiffness(m, {.strain = 1e-5, .reference_probe = false});
+    REQUIRE(bare.probes.size() == small.probes.size());
+    for (std::size_t k = 0; k < small.probes.size(); ++k) CHECK(bare.probes[k].relax_steps == small.probes[k].relax_steps);
+    CHECK(rel_diff(bare.C11, small.C11) < 1e-9);
+    CHECK(rel_diff(bare.C22, small.C22) < 1e-9);
+    CHECK(rel_diff(bare.C12, small.C12) < 1e-9);
+    CHECK(rel_diff(bare.C66, small.C66) < 1e-9);
+    CHECK(std::isnan(bare.secant_C22_tension));
+    CHECK(std::isnan(bare.secant_C66_negative));
+    CHECK(bare.probes[0].stress(0, 0) != small.probes[0].stress(0, 0));  // raw, the locked-in part kept
 }
 
 TEST_CASE("homogeneous strain: bad options are named") {

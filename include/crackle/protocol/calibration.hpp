@@ -26,9 +26,11 @@
 //  3. G (a prediction, not a target; 1.24 GPa for the matrix): the probe's C66, and a direct
 //     shear test (protocol/direct_shear.hpp); a platen test of the calibrated parameters is run
 //     too, so the result shows both routes beside E/(2(1+ν)).
-//  4. Strength (matrix): compression to failure (stop at 80 % post-peak) for a few bond strengths,
-//     a least-squares line Y(σ̄c), σ̄c* = (Y_target - b)/a, and verification runs; the verified
-//     strength must be within strength_tolerance of the target, else CalibrationError.
+//  4. Strength (matrix): compression to failure (stop at 80 % post-peak) at 0.6 x the target, then
+//     at strength_factors x the prediction through the origin (side by side); a run within
+//     strength_tolerance of the target is the result, else a least-squares line Y(σ̄c),
+//     σ̄c* = (Y_target - b)/a, and verification runs; the verified strength must be within
+//     strength_tolerance of the target, else CalibrationError.
 // Options and results: protocol/calibration_options.hpp; samples and single tests:
 // protocol/calibration_sample.hpp. The library never prints:
 // progress goes to CalibrationOptions::log, warnings into the result.
@@ -169,18 +171,32 @@ inline void calibrate_elastic(const CalibrationSample& pk, double density, const
     calibrate_elastic(std::span<const CalibrationSample>(&pk, 1), density, o, res);
 }
 
-// Step 4: strength against bond strength, a line, its root, verification runs; throws
-// CalibrationError when the verified strength misses the target by more than the tolerance.
-// `first`: the run at detail::first_bond_strength(o) when the caller already has it (calibrate
-// runs it beside the comparison tests).
+// A test the strength stage does not wait for (the platen test), given a worker that stage
+// leaves free: beside the fit's first verification run, or alone when no verification is needed.
+using SideTest = std::function<void(int threads)>;
+
+namespace detail {
+// The strength run nearest the target among those within the tolerance, if any.
+inline const Evaluation* strength_within(const CalibrationResult& res, double Y, double tol) {
+    const Evaluation* best = nullptr;
+    for (const auto& e : res.evaluations)
+        if (e.stage == CalibrationStage::strength && within(e.result.peak_stress, Y, tol) &&
+            (!best || std::abs(e.result.peak_stress - Y) < std::abs(best->result.peak_stress - Y)))
+            best = &e;
+    return best;
+}
+}  // namespace detail
+
+// Step 4: strength against bond strength: the first run, the strength_factors runs side by side
+// around its prediction; a run of those within strength_tolerance of the target is the
+// calibration (verified: it was run), else a least-squares line over them, its root and
+// verification runs. Throws CalibrationError when the verified strength misses the target by
+// more than the tolerance. `first`: the run at detail::first_bond_strength(o) when the caller
+// already has it (calibrate runs it beside the direct shear test). `beside`: see SideTest.
 inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOptions& o, CalibrationResult& res,
-                               std::optional<Evaluation> first = std::nullopt) {
+                               std::optional<Evaluation> first = std::nullopt, SideTest beside = {}) {
     const double Y = require_positive("target strength (Pa)", o.targets.strength);
     const auto m = res.material;
-    const auto run = [&](double s) {
-        res.evaluations.push_back(detail::strength_run(pk, o, m, s, res.evaluations.size(), o.threads));
-        return res.evaluations.back().result.peak_stress;
-    };
     const double s0 = detail::first_bond_strength(o);
     if (!first) first = detail::strength_run(pk, o, m, s0, res.evaluations.size(), o.threads);
     const double y0 = first->result.peak_stress;
@@ -199,17 +215,36 @@ inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOpt
     std::vector<double> xs, ys;
     for (const auto& e : res.evaluations)
         if (e.stage == CalibrationStage::strength) xs.push_back(e.material.tensile_strength), ys.push_back(e.result.peak_stress);
-    // The line over every point so far, its root, a verification run; the run joins the fit
-    // and the step repeats while the verified strength is off by more than strength_tolerance
-    // (the scatter of a small sample's peak is a few %, so the line is refitted, not chased).
-    for (int k = 0; k <= o.max_strength_iterations; ++k) {
-        res.strength_line = fit_line(xs, ys);
-        double s = (Y - res.strength_line.intercept) / res.strength_line.slope;
-        if (!(s > 0.0) || !std::isfinite(s)) s = guess;
-        res.strength = run(s);
-        res.material.set_bond_strength(s);
-        xs.push_back(s), ys.push_back(res.strength);
-        if (detail::within(res.strength, Y, o.strength_tolerance)) break;
+    if (const auto* hit = detail::strength_within(res, Y, o.strength_tolerance)) {
+        res.strength = hit->result.peak_stress;
+        res.material.set_bond_strength(hit->material.tensile_strength);
+        if (beside) beside(o.threads);
+    } else {
+        // The line over every point so far, its root, a verification run (the first beside
+        // `beside`); the run joins the fit and the step repeats while the verified strength is off
+        // by more than strength_tolerance (the scatter of a small sample's peak is a few %, so the
+        // line is refitted, not chased).
+        for (int k = 0; k <= o.max_strength_iterations; ++k) {
+            res.strength_line = fit_line(xs, ys);
+            double s = (Y - res.strength_line.intercept) / res.strength_line.slope;
+            if (!(s > 0.0) || !std::isfinite(s)) s = guess;
+            const std::size_t index = res.evaluations.size();
+            if (beside) {
+                const auto pair = share_threads(2, o.concurrent_tests, o.threads);
+                auto done = run_jobs(2, pair.workers, [&](std::size_t j) -> std::optional<Evaluation> {
+                    if (j == 1) return beside(pair.threads_per_job), std::nullopt;
+                    return detail::strength_run(pk, o, m, s, index, pair.threads_per_job);
+                });
+                res.evaluations.push_back(std::move(*done[0]));
+                beside = {};
+            } else {
+                res.evaluations.push_back(detail::strength_run(pk, o, m, s, index, o.threads));
+            }
+            res.strength = res.evaluations.back().result.peak_stress;
+            res.material.set_bond_strength(s);
+            xs.push_back(s), ys.push_back(res.strength);
+            if (detail::within(res.strength, Y, o.strength_tolerance)) break;
+        }
     }
     res.strength_line = fit_line(xs, ys);
     res.strength_calibrated = detail::within(res.strength, Y, o.strength_tolerance);
@@ -248,7 +283,10 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     calibrate_elastic(samples, density, o, res);
     res.G_probe = res.tangent.C66;  // the last probe is the calibrated parameters'
     res.G_isotropic = res.E / (2.0 * (1.0 + res.nu));
-    // Direct shear, the platen test and the first strength run need only the elastic result.
+    // The tests after the elastic stage need only its result. On the critical path is the
+    // strength chain (first run, factor runs, verification); direct shear runs beside the first
+    // strength run, the platen test beside the verification (or alone), so neither holds up a
+    // strength run. Without a strength target both comparison tests run side by side.
     const bool strength = std::isfinite(o.targets.strength);
     if (strength) require_positive("target strength (Pa)", o.targets.strength);
     struct SideBySide {
@@ -258,7 +296,8 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     };
     enum class Job { shear, platen, first_strength };
     std::vector<Job> jobs;
-    if (o.comparison_tests) jobs.push_back(Job::shear), jobs.push_back(Job::platen);
+    if (o.comparison_tests) jobs.push_back(Job::shear);
+    if (o.comparison_tests && !strength) jobs.push_back(Job::platen);
     if (strength) jobs.push_back(Job::first_strength);
     const auto share = share_threads(jobs.size(), o.concurrent_tests, o.threads);
     const std::size_t first_strength_index = res.evaluations.size();
@@ -279,6 +318,15 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
         if (d.platen) res.platen = std::move(*d.platen);
         if (d.strength) first_strength = std::move(d.strength);
     }
+    if (strength) {
+        const auto elastic = res.material;  // the platen test is of the elastic result; the strength stage sets σ̄c
+        calibrate_strength(pk, o, res, std::move(first_strength),
+                           o.comparison_tests ? SideTest([&, elastic](int threads) {
+                               res.platen = compression_test(detail::on_threads(pk, threads), elastic, o.elastic, "platen");
+                           })
+                                              : SideTest{});
+        res.cohesion = law::mohr_coulomb_cohesion(o.targets.strength, materials::interface_friction_angle);
+    }
     if (o.comparison_tests) {
         res.G = res.shear.shear_modulus;
         res.bonds = res.platen.bonds;
@@ -288,10 +336,6 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
                                    res.G_isotropic * 1e-9, res.platen.youngs_modulus * 1e-9, res.platen.poisson_ratio));
     } else {
         res.bonds = make_calibration_specimen(pk, res.material).pair_set<law::ParallelBond>().active_count();
-    }
-    if (strength) {
-        calibrate_strength(pk, o, res, std::move(first_strength));
-        res.cohesion = law::mohr_coulomb_cohesion(o.targets.strength, materials::interface_friction_angle);
     }
     if (!res.all_quasi_static)
         res.warnings.push_back("some tests were loaded too fast to be quasi-static (see evaluations.csv)");

@@ -37,24 +37,30 @@ struct CalibrationOptions {
     double friction = 0.5;
     int max_evaluations = 12;      // of ν(α)
     int max_rescales = 3;          // E rescale + verify rounds
-    HomogeneousStrainOptions probe{.strain = 1e-5, .relax_ratio = 1e-6};
-    double probe_dt_factor = 2.0;
-    double installed_stress = 1e6;  // Pa, sigma_0 on the packing's walls before bonding; 0: as packed  // dt / critical step of the probes (density scaling above 1)
+    // The tangent alone (no zero-strain probe): E, nu and C66 need no secants.
+    HomogeneousStrainOptions probe{.strain = 1e-5, .relax_ratio = 1e-6, .reference_probe = false};
+    double probe_dt_factor = 2.0;   // dt / critical step of the probes (density scaling above 1)
+    double installed_stress = 1e6;  // Pa, sigma_0 on the packing's walls before bonding; 0: as packed
     bool comparison_tests = true;  // direct shear and the platen test below (compared only: off, G is
                                    // the probe's C66 alone; they cost most of a large sample's calibration)
     LoadSettings elastic{};        // the platen test of the calibrated parameters (compared only)
     LoadSettings shear{};
     LoadSettings strength{0.0, 3e-4, 0.15, 2.0, 0.8, 0.1, 0.5};
-    std::vector<double> strength_factors{1.0, 1.15};  // x the first prediction of σ̄c* (through the origin)
+    // x the first prediction of σ̄c* (through the origin), run side by side. Y(σ̄c) has a positive
+    // intercept (friction), so the prediction is low: σ̄c*/prediction was 1.050 at 30 um and 1.033
+    // at 63 um (matrix, seed 1); 1.02 and 1.06 put one run within 2 % there, and span enough of
+    // the line for the fit when neither lands.
+    std::vector<double> strength_factors{1.02, 1.06};
     double strength_tolerance = 0.02;  // relative, on the verified strength
     int max_strength_iterations = 2;   // extra fit + verify rounds
     double first_bond_strength = 0.0;  // σ̄c of the first strength run; 0: 0.6 x target strength
     double damping = 0.7;
     int threads = 1;               // in all: tests side by side share them (concurrent_tests)
     // Tests that do not depend on each other's results run this many at a time, each on an
-    // equal share of `threads` (core/task_pool.hpp): the seven probes of each elastic evaluation;
-    // direct shear, the platen test and the first strength run; the strength_factors runs. The
-    // results and the evaluations' order do not depend on it (each test is its own model).
+    // equal share of `threads` (core/task_pool.hpp): the probes of each elastic evaluation;
+    // direct shear and the first strength run; the strength_factors runs; the platen test and the
+    // first verification run. The results and the evaluations' order do not depend on it (each
+    // test is its own model).
     int concurrent_tests = 1;
     std::function<void(std::string_view)> log{};  // one line per test; empty: silent; called from one thread at a time
     std::filesystem::path run_dir{};  // CSV of every run here when set

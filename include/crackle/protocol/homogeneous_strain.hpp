@@ -35,10 +35,16 @@ struct HomogeneousStrainOptions {
     int ramp_steps = 100;          // steps over which the affine field is applied
     double relax_ratio = 1e-7;     // unbalanced-force ratio of the relaxed interior
     long relax_steps = 200000;     // more throws IterationLimitError
+    // The zero-strain probe: its stress (the locked-in state) is taken off every probe's, which
+    // the one-sided secants need; the central differences do not (it cancels), so a caller that
+    // wants only C11..C66 can skip it: six probes instead of seven, a third fewer rounds on two
+    // workers (the calibration's elastic evaluations). Without it the secants are NaN and each
+    // probe's stress is the raw interior stress.
+    bool reference_probe = true;
 };
 
 struct StrainProbe {
-    measure::Tensor<2> applied, strain, stress;  // stress minus the zero-strain probe's
+    measure::Tensor<2> applied, strain, stress;  // stress minus the zero-strain probe's (if it ran)
     long relax_steps = 0;
 };
 
@@ -139,16 +145,17 @@ TangentStiffness tangent_stiffness(const M& model, const HomogeneousStrainOption
     using T = measure::Tensor<2>;
     const T grads[7] = {T::Zero(),         T{{e, 0}, {0, 0}},  T{{-e, 0}, {0, 0}}, T{{0, 0}, {0, e}},
                         T{{0, 0}, {0, -e}}, T{{0, e}, {0, 0}}, T{{0, -e}, {0, 0}}};  // last two: simple shear
-    const auto share = share_threads(7, workers, model.threads());
-    auto probes = run_jobs(7, share.workers, [&](std::size_t k) {
+    const std::size_t first = o.reference_probe ? 0 : 1;
+    const auto share = share_threads(7 - first, workers, model.threads());
+    auto probes = run_jobs(7 - first, share.workers, [&](std::size_t k) {
         M copy = model;
         copy.set_threads(share.threads_per_job);
-        return probe_strain(std::move(copy), grads[k], o);
+        return probe_strain(std::move(copy), grads[first + k], o);
     });
     TangentStiffness t;
-    for (std::size_t k = 1; k < probes.size(); ++k) {
+    for (std::size_t k = 1 - first; k < probes.size(); ++k) {
         t.probes.push_back(std::move(probes[k]));
-        t.probes.back().stress -= probes[0].stress;
+        if (o.reference_probe) t.probes.back().stress -= probes[0].stress;
     }
     const auto d = [&](int k) { return T((t.probes[k].stress - t.probes[k + 1].stress) / (2.0 * e)); };
     const T cx = d(0), cy = d(2), cs = d(4);
@@ -159,6 +166,7 @@ TangentStiffness tangent_stiffness(const M& model, const HomogeneousStrainOption
     const double det = t.C11 * t.C22 - t.C12 * t.C12;
     t.youngs_x = det / t.C22, t.youngs_y = det / t.C11;
     t.poisson_xy = t.C12 / t.C22, t.poisson_yx = t.C12 / t.C11;
+    if (!o.reference_probe) return t;  // secants need the zero-strain state
     t.secant_C22_tension = t.probes[2].stress(1, 1) / e;
     t.secant_C22_compression = -t.probes[3].stress(1, 1) / e;
     t.secant_C66_positive = t.probes[4].stress(0, 1) / e;
