@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
     std::int64_t steps = 1000;
     int repeat = 5;
     std::vector<int> threads{1, 2};
-    bool compare = true;
+    bool compare = true, spatial_order = false;
     app.add_option("--size-um", size_um, "RVE side (um)")->check(CLI::Range(15.0, 200.0))->capture_default_str();
     app.add_option("--seed", seed, "RVE number")->capture_default_str();
     app.add_option("--steps", steps, "timed steps per run")->check(CLI::PositiveNumber)->capture_default_str();
@@ -190,6 +190,7 @@ int main(int argc, char** argv) {
     app.add_option("--dt-factor", dt_factor, "dt / critical step (density scaling above 0.8)")
         ->check(CLI::Range(1e-3, 10.0))->capture_default_str();
     app.add_flag("!--no-compare", compare, "skip Model::step against separate passes (for a profiler: one timed_run)");
+    app.add_flag("--spatial-order", spatial_order, "renumber the packing along a space-filling curve (RveSpec::spatial_order)");
     app.add_option("--strain", strain, "compression of the top wall over each run's steps")
         ->check(CLI::Range(0.0, 0.05))->capture_default_str();
     CLI11_PARSE(app, argc, argv);
@@ -198,6 +199,7 @@ int main(int argc, char** argv) {
         spec.box = size_um * 1e-6;
         spec.seed = seed;
         spec.materials = specimen::shipped_rve_materials();
+        spec.spatial_order = spatial_order;
         const auto cache = std::filesystem::absolute(argv[0]).parent_path() /
                            fmt::format("rve_packing_{:g}um_seed{}.csv", size_um, seed);
         auto t0 = Clock::now();
@@ -218,8 +220,8 @@ int main(int argc, char** argv) {
         auto factor = [&](double t) { return t < target ? (target / t) * (target / t) : 1.0; };
         const auto& n = rve.counts;
         fmt::print("crackle rve_throughput: RVE #{} of {:g} um: {} particles ({} fibre), {} matrix + {} fibre bonds, "
-                   "{} interface pairs\n", seed, size_um, n.particles, n.fibre_particles, n.matrix_bonds, n.fibre_bonds,
-                   n.interface_pairs);
+                   "{} interface pairs; particles in {} order\n", seed, size_um, n.particles, n.fibre_particles,
+                   n.matrix_bonds, n.fibre_bonds, n.interface_pairs, spatial_order ? "space-filling-curve" : "placement");
         const auto& contacts = base.pair_set<law::LinearContact>();
         std::size_t touching = 0;
         for (std::size_t k = 0; k < contacts.size(); ++k)

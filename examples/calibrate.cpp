@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
     int samples = 1, concurrent_tests = 0;
     std::vector<double> bracket{2.0, 4.0};
     double elastic_rate = 0.0, strength_rate = 0.0, dt_factor = 2.0, sigma0 = 1e6, probe_strain = 1e-5, probe_relax = 1e-6;
-    bool consistent = false, no_strength = false, no_comparison = false;
+    bool consistent = false, no_strength = false, no_comparison = false, creation_order = false;
     std::string check_file;
     app.add_option("--material", material, "matrix or fibre")->check(CLI::IsMember({"matrix", "fibre"}))->capture_default_str();
     app.add_option("--size-um", size_um, "side of the square sample (um); the paper's is 63")->check(number_in(4.0, 500.0))->capture_default_str();
@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
                                                      "sample of --size-um and --seed (convergence over seeds)")
         ->check(CLI::ExistingFile)
         ->excludes(samples_opt);
+    app.add_flag("--creation-order", creation_order, "keep the packing's particles in the order they were placed "
+                                                     "(reproduces calibrations made before the space-filling-curve "
+                                                     "order; slower steps, the same physics)");
     app.add_option("--concurrent-tests", concurrent_tests, "independent tests (probes, comparison tests, strength "
                                                            "points) run side by side, sharing --threads; 0: one per "
                                                            "thread. The results do not depend on it")
@@ -88,6 +91,7 @@ int main(int argc, char** argv) {
         o.threads = c.threads;
         o.concurrent_tests = concurrent_tests > 0 ? concurrent_tests : c.threads;
         o.installed_stress = sigma0;
+        o.spatial_order = !creation_order;
         o.probe.strain = probe_strain;
         o.probe.relax_ratio = probe_relax;
         o.probe_dt_factor = dt_factor;

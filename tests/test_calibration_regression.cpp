@@ -15,6 +15,10 @@
 // Not re-pinned when the probes dropped their zero-strain state and the strength factors became
 // 1.02 / 1.06 (issue 10: the calibration in fewer rounds): bond strength 261.759 -> 260.853 MPa,
 // inside the pin; on this sample neither factor run lands, so the fit and verification run.
+// The sample renumbered along the space-filling curve (CalibrationOptions::spatial_order, the
+// default since) is another sample in the sense above: sigma_0 installed in another summation
+// order rearranges this 370-disc packing, and it calibrates to alpha 2.038, bond strength
+// 207 MPa. So these pins keep the placement order; test_calibration covers the default.
 #include "test_support.hpp"
 
 #include "crackle/io/json.hpp"
@@ -42,6 +46,7 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
     spec.density = 1200.0;
     const auto pk = specimen::pack_radius_expansion(spec);
     protocol::CalibrationOptions o;
+    o.spatial_order = false;  // the pins are of the sample in placement order (see the top)
     o.elastic.strain_rate = o.shear.strain_rate = 1e4;
     o.strength.strain_rate = 3e4;
     const auto r = protocol::calibrate(pk, 1200.0, o);
@@ -157,6 +162,7 @@ TEST_CASE("calibration: a strength-factor run within the tolerance is the result
     spec.density = 1200.0;
     const auto pk = specimen::pack_radius_expansion(spec);
     protocol::CalibrationOptions o;
+    o.spatial_order = false;  // the pins are of the sample in placement order (see the top)
     o.elastic.strain_rate = o.shear.strain_rate = 1e4;
     o.strength.strain_rate = 3e4;
     // On this sample the first run (72 MPa) peaks at 39.07 MPa, so the prediction through the

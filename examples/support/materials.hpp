@@ -1,8 +1,8 @@
 #pragma once
 // The RVE materials options every RVE program shares (transverse_*, biaxial_envelope,
 // bench/rve_convergence): --parameters DIR (matrix.json and fibre.json of a finished calibration
-// run; default the shipped data/parameters) and --sigma0 PA (stress installed on the packing
-// walls before bonding, as make_rve; 0 = as packed). What they resolve to goes into each run's
+// run; default the shipped data/parameters), --sigma0 PA (stress installed on the packing
+// walls before bonding, as make_rve; 0 = as packed) and --spatial-order. What they resolve to goes into each run's
 // summary.json and, for a sweep, into the text that identifies its settings.
 #include "cli.hpp"
 
@@ -20,6 +20,7 @@ namespace examples {
 struct MaterialsOptions {
     std::string parameters;  // empty: specimen::default_parameters_dir()
     double sigma0 = 1e6;     // Pa; 1 MPa as make_rve and the calibration (protocol/calibration.hpp)
+    bool spatial_order = false;  // RveSpec::spatial_order
 
     std::filesystem::path dir() const {
         return parameters.empty() ? crackle::specimen::default_parameters_dir() : std::filesystem::path(parameters);
@@ -32,12 +33,16 @@ inline void add_materials_options(CLI::App& app, MaterialsOptions& o) {
         ->check(CLI::ExistingDirectory);
     app.add_option("--sigma0", o.sigma0, "isotropic stress (Pa) installed on the packing walls before bonding; 0: as packed")
         ->check(number_in(0.0))->capture_default_str();
+    app.add_flag("--spatial-order", o.spatial_order, "number the RVE's particles along a space-filling curve: faster "
+                                                     "steps, the same discs in another summation order (off: as every "
+                                                     "RVE result on record)");
 }
 
 // The calibrated materials and sigma_0 into `spec` (errors name the folder, file and key).
 inline void apply_materials(const MaterialsOptions& o, crackle::specimen::RveSpec& spec) {
     spec.materials = crackle::specimen::rve_materials_from(o.dir());
     spec.bonding.installed.target = o.sigma0;
+    spec.spatial_order = o.spatial_order;
 }
 
 // FNV-1a of a file's bytes: a sweep folder's settings then change when the files do, even in
@@ -51,8 +56,10 @@ inline std::uint64_t file_digest(const std::string& path) {
 // "matrix FILE (digest) fibre FILE (digest) sigma0 PA", of materials resolved by apply_materials.
 inline std::string materials_text(const crackle::specimen::RveSpec& spec) {
     const auto& m = spec.materials;
-    return fmt::format("matrix_file {} ({:016x}) fibre_file {} ({:016x}) sigma0 {}", m.matrix_file,
-                       file_digest(m.matrix_file), m.fibre_file, file_digest(m.fibre_file), spec.bonding.installed.target);
+    // The order only when asked, so that folders made before the option resume as they were.
+    return fmt::format("matrix_file {} ({:016x}) fibre_file {} ({:016x}) sigma0 {}{}", m.matrix_file,
+                       file_digest(m.matrix_file), m.fibre_file, file_digest(m.fibre_file), spec.bonding.installed.target,
+                       spec.spatial_order ? " spatial_order 1" : "");
 }
 
 // What the RVE was built from and what the installation did, for a run's summary.json.
@@ -65,10 +72,13 @@ inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::s
     js.set("matrix_bond_strength_Pa", m.matrix.tensile_strength).set("fibre_bond_modulus_Pa", m.fibre.bond_modulus);
     js.set("fibre_stiffness_ratio", m.fibre.bond_stiffness_ratio);
     js.set("sigma0_Pa", spec.bonding.installed.target);
+    js.set("spatial_order", spec.spatial_order ? 1 : 0);
 }
 // The options that give a case process the same materials.
 inline std::vector<std::string> materials_args(const MaterialsOptions& o) {
-    return {"--parameters", o.parameters, "--sigma0", fmt::format("{}", o.sigma0)};
+    std::vector<std::string> args{"--parameters", o.parameters, "--sigma0", fmt::format("{}", o.sigma0)};
+    if (o.spatial_order) args.push_back("--spatial-order");
+    return args;
 }
 inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::specimen::RveSpec& spec,
                                   const crackle::specimen::Rve& rve) {

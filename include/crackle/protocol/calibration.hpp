@@ -273,6 +273,7 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     if (!o.run_dir.empty()) std::filesystem::create_directories(o.run_dir);
     CalibrationResult res;
     res.targets = o.targets;
+    res.spatial_order = o.spatial_order;
     res.particles = pk.packing.size();
     res.rattlers = pk.rattlers;
     res.installed = pk.installed;

@@ -5,6 +5,7 @@
 #include "crackle/core/error.hpp"
 #include "crackle/protocol/calibration_sample.hpp"
 #include "crackle/protocol/calibration_targets.hpp"
+#include "crackle/specimen/spatial_order.hpp"
 
 #include <fmt/format.h>
 
@@ -62,6 +63,10 @@ struct CalibrationOptions {
     // first verification run. The results and the evaluations' order do not depend on it (each
     // test is its own model).
     int concurrent_tests = 1;
+    // The sample's particles renumbered along a space-filling curve before sigma_0 is installed
+    // (specimen/spatial_order.hpp): the same discs, 1.25x faster steps on one thread and 2.6x
+    // on two on the 63 um sample; off reproduces calibrations made before it (last bits).
+    bool spatial_order = true;
     std::function<void(std::string_view)> log{};  // one line per test; empty: silent; called from one thread at a time
     std::filesystem::path run_dir{};  // CSV of every run here when set
 };
@@ -87,6 +92,7 @@ struct CalibrationResult {
     bool strength_calibrated = false;  // the verified strength within strength_tolerance
     LinearFit strength_line;  // peak stress against bond strength
     double cohesion = NAN;    // Eq 25 of the strength target
+    bool spatial_order = false;  // the sample renumbered along a space-filling curve (CalibrationOptions)
     std::vector<Evaluation> evaluations;
     ShearResult shear;
     bool all_quasi_static = true;
@@ -132,7 +138,8 @@ inline specimen::BondedMaterial first_material(const CalibrationOptions& o, doub
 inline CalibrationSample calibration_sample(const specimen::Packing& packed, double density, const CalibrationOptions& o) {
     auto bonding = calibration_bonding(o.threads, o.damping);
     bonding.installed.target = o.installed_stress;
-    auto s = make_calibration_sample(packed, bonding, first_material(o, density));
+    auto s = make_calibration_sample(o.spatial_order ? specimen::spatially_ordered(packed) : packed, bonding,
+                                     first_material(o, density));
     s.run_dir = o.run_dir;
     return s;
 }

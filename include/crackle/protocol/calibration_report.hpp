@@ -154,6 +154,7 @@ inline io::JsonSummary summary_json(const CalibrationResult& r) {
         .set("particles", r.particles)
         .set("bonds", r.bonds)
         .set("rattlers", r.rattlers)
+        .set("spatial_order", r.spatial_order ? 1 : 0)
         .set("warnings", r.warnings.size())
         .set("wall_s", r.wall_seconds);
     add_sample_spread(j, r.per_sample);

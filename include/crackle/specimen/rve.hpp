@@ -22,6 +22,7 @@
 #include "crackle/specimen/fibre_layout.hpp"
 #include "crackle/specimen/packing_io.hpp"
 #include "crackle/specimen/rve_materials.hpp"
+#include "crackle/specimen/spatial_order.hpp"
 #include "crackle/io/svg.hpp"
 
 #include <fmt/format.h>
@@ -48,6 +49,12 @@ struct RveSpec {
     PackingSpec packing{};         // radii, porosity, ...; width, height, seed are set from above
     BondingSpec bonding{};
     RveMaterials materials{};
+    // Renumber the packing along a space-filling curve before assembly (spatial_order.hpp):
+    // faster steps, above all on two threads (docs/benchmarks.md). Off by default for now: every
+    // RVE result on record was made in placement order, and a renumbered RVE is the same discs
+    // in another summation order, so its cascades of breaks (and strengths) differ within the
+    // realisation scatter, not bit for bit.
+    bool spatial_order = false;
 };
 
 struct RveCounts {
@@ -236,12 +243,15 @@ inline Rve make_rve(const RveSpec& s) {
     PackingSpec ps = s.packing;
     ps.width = ps.height = s.box;
     ps.seed = s.seed;
-    return assemble_rve(std::move(layout), pack_radius_expansion(ps), s.materials, s.bonding);
+    auto packing = pack_radius_expansion(ps);
+    if (s.spatial_order) packing = spatially_ordered(packing);
+    return assemble_rve(std::move(layout), std::move(packing), s.materials, s.bonding);
 }
 
 // The same with a packing made earlier (read from a file, say); its box must be spec.box.
 inline Rve make_rve(const RveSpec& s, Packing packing) {
     require_positive("RVE box", s.box);
+    if (s.spatial_order) packing = spatially_ordered(packing);
     return assemble_rve(generate_fibre_layout(detail::layout_spec(s)), std::move(packing), s.materials, s.bonding);
 }
 
