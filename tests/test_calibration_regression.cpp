@@ -38,17 +38,28 @@
 using namespace crackle;
 using crackle::test::rel_diff;
 
-TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parameters") {
+namespace {
+// The pinned sample: 10 um, seed 3 (370 discs), and the fast rates its tests are pinned at.
+specimen::Packing pinned_packing() {
     specimen::PackingSpec spec;
     spec.width = 10e-6;
     spec.seed = 3;
     spec.contact_modulus = 3.12e9;
     spec.density = 1200.0;
-    const auto pk = specimen::pack_radius_expansion(spec);
+    return specimen::pack_radius_expansion(spec);
+}
+protocol::CalibrationOptions pinned_options() {
     protocol::CalibrationOptions o;
     o.spatial_order = false;  // the pins are of the sample in placement order (see the top)
     o.elastic.strain_rate = o.shear.strain_rate = 1e4;
     o.strength.strain_rate = 3e4;
+    return o;
+}
+}  // namespace
+
+TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parameters") {
+    const auto pk = pinned_packing();
+    auto o = pinned_options();
     const auto r = protocol::calibrate(pk, 1200.0, o);
     MESSAGE("alpha " << r.material.contact_stiffness_ratio << ", kn " << r.material.contact_modulus << ", bond strength "
                      << r.material.tensile_strength
@@ -155,16 +166,8 @@ TEST_CASE("calibration: a seeded 10 um matrix sample calibrates to pinned parame
 }
 
 TEST_CASE("calibration: a strength-factor run within the tolerance is the result, and no verification runs") {
-    specimen::PackingSpec spec;
-    spec.width = 10e-6;
-    spec.seed = 3;
-    spec.contact_modulus = 3.12e9;
-    spec.density = 1200.0;
-    const auto pk = specimen::pack_radius_expansion(spec);
-    protocol::CalibrationOptions o;
-    o.spatial_order = false;  // the pins are of the sample in placement order (see the top)
-    o.elastic.strain_rate = o.shear.strain_rate = 1e4;
-    o.strength.strain_rate = 3e4;
+    const auto pk = pinned_packing();
+    auto o = pinned_options();
     // On this sample the first run (72 MPa) peaks at 39.07 MPa, so the prediction through the
     // origin is 221.1 MPa and the case above verifies 260.85 MPa -> 118.77 MPa: a factor of 1.18
     // lands within 2 %, 1.30 far above.
