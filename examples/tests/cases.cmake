@@ -188,22 +188,21 @@ if(TARGET biaxial_envelope)
   crackle_example_test(envelope_case_bad_drive biaxial_envelope EXIT 1 EXPECT "unknown proportional drive 'sideways'" NO_ROW
                        ARGS --crackle-sweep-case --id s1_P1 --path proportional --target -0.5 --proportional-drive sideways
                             --out %WORK%/case)
-  # One envelope case (15 um RVE #1, path B: servo-held compression to 20 MPa, then shear), as
-  # the sweep runs it, killed in flight and run again: it resumes from its folder's checkpoints.
-  add_test(NAME example_envelope_case_resume
-           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:biaxial_envelope> -DWORK=${CRACKLE_WORK}/envelope_case_resume
-                   "-DARGS=--crackle-sweep-case --id s1_B1 --path path_b --target 20e6 --fraction 0 --seed 1 --size-um 15 --rate 2e-4 --dt-factor 2 --threads 1"
-                   -DEVERY=2000 -DKILL_WHEN=checkpoint.bin -DFILES=curve.csv -DSAME_SUMMARY=ON -DRERUN=ON
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
-  set_tests_properties(example_envelope_case_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
-  # The same for a shear-driven proportional case: the ray servo's state (speed, edge stiffness,
-  # steps since it was summed) travels in the checkpoint, and the resumed run ends as one never stopped.
-  add_test(NAME example_envelope_proportional_resume
-           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:biaxial_envelope> -DWORK=${CRACKLE_WORK}/envelope_proportional_resume
-                   "-DARGS=--crackle-sweep-case --id s1_P1 --path proportional --target -0.75 --fraction 0 --seed 1 --size-um 15 --rate 1e-4 --dt-factor 2 --threads 1"
-                   -DEVERY=2000 -DKILL_WHEN=checkpoint.bin -DFILES=curve.csv -DSAME_SUMMARY=ON -DRERUN=ON
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
-  set_tests_properties(example_envelope_proportional_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
+  # An envelope case as the sweep runs it, killed in flight and run again: it resumes from its
+  # folder's checkpoints and ends with the summary of a run never stopped.
+  function(crackle_envelope_resume_test name case_args)
+    add_test(NAME example_${name}
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:biaxial_envelope> -DWORK=${CRACKLE_WORK}/${name}
+                     "-DARGS=--crackle-sweep-case ${case_args} --fraction 0 --seed 1 --size-um 15 --dt-factor 2 --threads 1"
+                     -DEVERY=2000 -DKILL_WHEN=checkpoint.bin -DFILES=curve.csv -DSAME_SUMMARY=ON -DRERUN=ON
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
+    set_tests_properties(example_${name} PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
+  endfunction()
+  # 15 um RVE #1, path B: servo-held compression to 20 MPa, then shear.
+  crackle_envelope_resume_test(envelope_case_resume "--id s1_B1 --path path_b --target 20e6 --rate 2e-4")
+  # A shear-driven proportional case: the ray servo's state (speed, edge stiffness, steps since
+  # it was summed) travels in the checkpoint.
+  crackle_envelope_resume_test(envelope_proportional_resume "--id s1_P1 --path proportional --target -0.75 --rate 1e-4")
   # Two RVEs (--seeds 2): each gets its own C1-C3 and its own points (test_envelope checks the
   # placement per seed); the criteria take the means.
   crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "10 of 10 cases" NO_ROW TIMEOUT 400
