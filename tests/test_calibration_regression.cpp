@@ -51,6 +51,11 @@ specimen::Packing pinned_packing() {
 protocol::CalibrationOptions pinned_options() {
     protocol::CalibrationOptions o;
     o.spatial_order = false;  // the pins are of the sample in placement order (see the top)
+    // The strength chain the pins were made with: a first run at 0.6 x the target, factor runs
+    // around its prediction through the origin (the defaults since start near the target).
+    o.first_bond_strength = 72e6;
+    o.strength_intercept_share = 0.0;
+    o.strength_factors = {1.02, 1.06};
     o.elastic.strain_rate = o.shear.strain_rate = 1e4;
     o.strength.strain_rate = 3e4;
     return o;
@@ -185,4 +190,52 @@ TEST_CASE("calibration: a strength-factor run within the tolerance is the result
     CHECK(rel_diff(runs[1]->material.tensile_strength, 1.18 * 72e6 * 120e6 / runs[0]->result.peak_stress) < 1e-12);
     CHECK(r.platen.youngs_modulus > 0.0);  // the platen test ran alone, in the verification's slot
     CHECK(r.G > 0.0);
+}
+
+TEST_CASE("calibration: a first strength run within the tolerance is the calibration, alone") {
+    const auto pk = pinned_packing();
+    auto o = pinned_options();
+    o.first_bond_strength = 260.853e6;  // the bond strength the pinned case verifies (118.77 MPa)
+    o.concurrent_tests = 2;
+    const auto r = protocol::calibrate(pk, 1200.0, o);
+    std::size_t runs = 0;
+    for (const auto& e : r.evaluations) runs += e.stage == protocol::CalibrationStage::strength;
+    CHECK(runs == 1);
+    CHECK(r.strength_calibrated);
+    CHECK(rel_diff(r.strength, 120e6) <= o.strength_tolerance);
+    CHECK(r.material.tensile_strength == 260.853e6);
+    CHECK(!std::isfinite(r.strength_line.slope));  // one point: no line, and none is drawn
+    CHECK(r.platen.youngs_modulus > 0.0);          // the comparison tests ran beside it
+    CHECK(r.G > 0.0);
+    const auto dir = test::test_dir("calibration_first_run");
+    protocol::write_summary(r, dir / "summary.json");
+    protocol::write_calibration_plots(r, dir);
+    CHECK(std::filesystem::exists(dir / "fig7_strength.svg"));
+}
+
+TEST_CASE("calibration: the default strength chain on a sample far from the expected ratio") {
+    // This 370-disc sample peaks at about 0.46 x its bond strength, not the 63 um sample's 1.23,
+    // so the first run (97.6 MPa) misses by far; the prediction from it with the intercept share
+    // (0.06 x the target) puts the factor runs near the root (260.85 MPa in the case above).
+    const auto pk = pinned_packing();
+    auto o = protocol::CalibrationOptions{};
+    o.spatial_order = false;
+    o.elastic.strain_rate = o.shear.strain_rate = 1e4;
+    o.strength.strain_rate = 3e4;
+    o.concurrent_tests = 2;
+    const auto r = protocol::calibrate(pk, 1200.0, o);
+    std::vector<const protocol::Evaluation*> runs;
+    for (const auto& e : r.evaluations)
+        if (e.stage == protocol::CalibrationStage::strength) runs.push_back(&e);
+    REQUIRE(runs.size() >= 3);
+    CHECK(rel_diff(runs[0]->material.tensile_strength, 120e6 / 1.23) < 1e-12);
+    const double s0 = runs[0]->material.tensile_strength, y0 = runs[0]->result.peak_stress;
+    const double guess = s0 * (120e6 - 0.06 * 120e6) / (y0 - 0.06 * 120e6);
+    CHECK(rel_diff(runs[1]->material.tensile_strength, 0.98 * guess) < 1e-12);
+    CHECK(rel_diff(runs[2]->material.tensile_strength, 1.02 * guess) < 1e-12);
+    MESSAGE("first run " << s0 * 1e-6 << " MPa -> " << y0 * 1e-6 << " MPa; prediction " << guess * 1e-6 << " MPa; "
+                         << runs.size() << " strength runs; calibrated " << r.material.tensile_strength * 1e-6 << " MPa");
+    CHECK(rel_diff(guess, 260.853e6) < 0.05);  // the corrected prediction (through the origin: 15 % low)
+    CHECK(r.strength_calibrated);
+    CHECK(rel_diff(r.strength, 120e6) <= o.strength_tolerance);
 }

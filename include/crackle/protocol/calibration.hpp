@@ -26,11 +26,12 @@
 //  3. G (a prediction, not a target; 1.24 GPa for the matrix): the probe's C66, and a direct
 //     shear test (protocol/direct_shear.hpp); a platen test of the calibrated parameters is run
 //     too, so the result shows both routes beside E/(2(1+ν)).
-//  4. Strength (matrix): compression to failure (stop at 80 % post-peak) at 0.6 x the target, then
-//     at strength_factors x the prediction through the origin (side by side); a run within
-//     strength_tolerance of the target is the result, else a least-squares line Y(σ̄c),
-//     σ̄c* = (Y_target - b)/a, and verification runs; the verified strength must be within
-//     strength_tolerance of the target, else CalibrationError.
+//  4. Strength (matrix): compression to failure (stop at 80 % post-peak) at the target over the
+//     expected ratio Y/σ̄c; within strength_tolerance of the target it is the result. Else runs
+//     at strength_factors x its prediction (side by side); a run within the tolerance is the
+//     result, else a least-squares line Y(σ̄c), σ̄c* = (Y_target - b)/a, and verification runs;
+//     the verified strength must be within strength_tolerance of the target, else
+//     CalibrationError.
 // Options and results: protocol/calibration_options.hpp; samples and single tests:
 // protocol/calibration_sample.hpp. The library never prints:
 // progress goes to CalibrationOptions::log, warnings into the result.
@@ -89,7 +90,13 @@ inline Evaluation strength_run(const CalibrationSample& pk, const CalibrationOpt
     return {CalibrationStage::strength, m, std::move(r)};
 }
 inline double first_bond_strength(const CalibrationOptions& o) {
-    return o.first_bond_strength > 0.0 ? o.first_bond_strength : 0.6 * o.targets.strength;
+    return o.first_bond_strength > 0.0 ? o.first_bond_strength : o.targets.strength / o.expected_strength_ratio;
+}
+// σ̄c* from one run (s0, y0): the line through it with intercept share x the target Y; through
+// the origin where that line would not rise.
+inline double predicted_bond_strength(double s0, double y0, double Y, double share) {
+    const double b = share * Y;
+    return y0 > 2.0 * b ? s0 * (Y - b) / (y0 - b) : s0 * Y / y0;
 }
 }  // namespace detail
 
@@ -171,10 +178,6 @@ inline void calibrate_elastic(const CalibrationSample& pk, double density, const
     calibrate_elastic(std::span<const CalibrationSample>(&pk, 1), density, o, res);
 }
 
-// A test the strength stage does not wait for (the platen test), given a worker that stage
-// leaves free: beside the fit's first verification run, or alone when no verification is needed.
-using SideTest = std::function<void(int threads)>;
-
 namespace detail {
 // The strength run nearest the target among those within the tolerance, if any.
 inline const Evaluation* strength_within(const CalibrationResult& res, double Y, double tol) {
@@ -187,14 +190,15 @@ inline const Evaluation* strength_within(const CalibrationResult& res, double Y,
 }
 }  // namespace detail
 
-// Step 4: strength against bond strength: the first run, the strength_factors runs side by side
-// around its prediction; a run of those within strength_tolerance of the target is the
-// calibration (verified: it was run), else a least-squares line over them, its root and
-// verification runs. Throws CalibrationError when the verified strength misses the target by
-// more than the tolerance. `first`: the run at detail::first_bond_strength(o) when the caller
-// already has it (calibrate runs it beside the direct shear test). `beside`: see SideTest.
+// Step 4: strength against bond strength. The first run (at the expected ratio); if it is within
+// strength_tolerance of the target it is the calibration (verified: it was run). Else the
+// strength_factors runs side by side around its prediction; a run within the tolerance is the
+// result, else a least-squares line over them, its root and verification runs. Throws
+// CalibrationError when the verified strength misses the target by more than the tolerance.
+// `first`: the run at detail::first_bond_strength(o) when the caller already has it (calibrate
+// runs it beside the comparison tests).
 inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOptions& o, CalibrationResult& res,
-                               std::optional<Evaluation> first = std::nullopt, SideTest beside = {}) {
+                               std::optional<Evaluation> first = std::nullopt) {
     const double Y = require_positive("target strength (Pa)", o.targets.strength);
     const auto m = res.material;
     const double s0 = detail::first_bond_strength(o);
@@ -204,49 +208,40 @@ inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOpt
     if (!(y0 > 0.0))
         throw CalibrationError(fmt::format("calibration: the first strength run (bond strength {:.4g} MPa) carried "
                                            "no load (peak {} Pa)", s0 * 1e-6, y0), res);
-    const double guess = s0 * Y / y0;  // through the origin first
-    const auto& factors = o.strength_factors;
-    const auto share = share_threads(factors.size(), o.concurrent_tests, o.threads);
-    const std::size_t n0 = res.evaluations.size();
-    auto spread = run_jobs(factors.size(), share.workers, [&](std::size_t k) {
-        return detail::strength_run(pk, o, m, factors[k] * guess, n0 + k, share.threads_per_job);
-    });
-    for (auto& e : spread) res.evaluations.push_back(std::move(e));
-    std::vector<double> xs, ys;
-    for (const auto& e : res.evaluations)
-        if (e.stage == CalibrationStage::strength) xs.push_back(e.material.tensile_strength), ys.push_back(e.result.peak_stress);
+    std::vector<double> xs{s0}, ys{y0};
+    const double guess = detail::predicted_bond_strength(s0, y0, Y, o.strength_intercept_share);
+    if (!detail::within(y0, Y, o.strength_tolerance)) {
+        const auto& factors = o.strength_factors;
+        const auto share = share_threads(factors.size(), o.concurrent_tests, o.threads);
+        const std::size_t n0 = res.evaluations.size();
+        auto spread = run_jobs(factors.size(), share.workers, [&](std::size_t k) {
+            return detail::strength_run(pk, o, m, factors[k] * guess, n0 + k, share.threads_per_job);
+        });
+        for (auto& e : spread) {
+            xs.push_back(e.material.tensile_strength), ys.push_back(e.result.peak_stress);
+            res.evaluations.push_back(std::move(e));
+        }
+    }
     if (const auto* hit = detail::strength_within(res, Y, o.strength_tolerance)) {
         res.strength = hit->result.peak_stress;
         res.material.set_bond_strength(hit->material.tensile_strength);
-        if (beside) beside(o.threads);
     } else {
-        // The line over every point so far, its root, a verification run (the first beside
-        // `beside`); the run joins the fit and the step repeats while the verified strength is off
-        // by more than strength_tolerance (the scatter of a small sample's peak is a few %, so the
-        // line is refitted, not chased).
+        // The line over every point so far, its root, a verification run; the run joins the fit
+        // and the step repeats while the verified strength is off by more than
+        // strength_tolerance (the scatter of a small sample's peak is a few %, so the line is
+        // refitted, not chased).
         for (int k = 0; k <= o.max_strength_iterations; ++k) {
             res.strength_line = fit_line(xs, ys);
             double s = (Y - res.strength_line.intercept) / res.strength_line.slope;
             if (!(s > 0.0) || !std::isfinite(s)) s = guess;
-            const std::size_t index = res.evaluations.size();
-            if (beside) {
-                const auto pair = share_threads(2, o.concurrent_tests, o.threads);
-                auto done = run_jobs(2, pair.workers, [&](std::size_t j) -> std::optional<Evaluation> {
-                    if (j == 1) return beside(pair.threads_per_job), std::nullopt;
-                    return detail::strength_run(pk, o, m, s, index, pair.threads_per_job);
-                });
-                res.evaluations.push_back(std::move(*done[0]));
-                beside = {};
-            } else {
-                res.evaluations.push_back(detail::strength_run(pk, o, m, s, index, o.threads));
-            }
+            res.evaluations.push_back(detail::strength_run(pk, o, m, s, res.evaluations.size(), o.threads));
             res.strength = res.evaluations.back().result.peak_stress;
             res.material.set_bond_strength(s);
             xs.push_back(s), ys.push_back(res.strength);
             if (detail::within(res.strength, Y, o.strength_tolerance)) break;
         }
     }
-    res.strength_line = fit_line(xs, ys);
+    if (xs.size() >= 2) res.strength_line = fit_line(xs, ys);
     res.strength_calibrated = detail::within(res.strength, Y, o.strength_tolerance);
     if (!res.strength_calibrated)
         throw CalibrationError(
@@ -285,9 +280,9 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     res.G_probe = res.tangent.C66;  // the last probe is the calibrated parameters'
     res.G_isotropic = res.E / (2.0 * (1.0 + res.nu));
     // The tests after the elastic stage need only its result. On the critical path is the
-    // strength chain (first run, factor runs, verification); direct shear runs beside the first
-    // strength run, the platen test beside the verification (or alone), so neither holds up a
-    // strength run. Without a strength target both comparison tests run side by side.
+    // strength chain (first run, then factor runs and verification if it misses); the first
+    // strength run is started first, and direct shear and then the platen test run beside it on
+    // the other worker, so they hold up no strength run while they take less time than it.
     const bool strength = std::isfinite(o.targets.strength);
     if (strength) require_positive("target strength (Pa)", o.targets.strength);
     struct SideBySide {
@@ -297,9 +292,8 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     };
     enum class Job { shear, platen, first_strength };
     std::vector<Job> jobs;
-    if (o.comparison_tests) jobs.push_back(Job::shear);
-    if (o.comparison_tests && !strength) jobs.push_back(Job::platen);
     if (strength) jobs.push_back(Job::first_strength);
+    if (o.comparison_tests) jobs.push_back(Job::shear), jobs.push_back(Job::platen);
     const auto share = share_threads(jobs.size(), o.concurrent_tests, o.threads);
     const std::size_t first_strength_index = res.evaluations.size();
     auto done = run_jobs(jobs.size(), share.workers, [&](std::size_t k) {
@@ -320,12 +314,7 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
         if (d.strength) first_strength = std::move(d.strength);
     }
     if (strength) {
-        const auto elastic = res.material;  // the platen test is of the elastic result; the strength stage sets σ̄c
-        calibrate_strength(pk, o, res, std::move(first_strength),
-                           o.comparison_tests ? SideTest([&, elastic](int threads) {
-                               res.platen = compression_test(detail::on_threads(pk, threads), elastic, o.elastic, "platen");
-                           })
-                                              : SideTest{});
+        calibrate_strength(pk, o, res, std::move(first_strength));
         res.cohesion = law::mohr_coulomb_cohesion(o.targets.strength, materials::interface_friction_angle);
     }
     if (o.comparison_tests) {

@@ -47,21 +47,30 @@ struct CalibrationOptions {
     LoadSettings elastic{};        // the platen test of the calibrated parameters (compared only)
     LoadSettings shear{};
     LoadSettings strength{0.0, 3e-4, 0.15, 2.0, 0.8, 0.1, 0.5};
-    // x the first prediction of σ̄c* (through the origin), run side by side. Y(σ̄c) has a positive
-    // intercept (friction), so the prediction is low: σ̄c*/prediction was 1.050 at 30 um and 1.033
-    // at 63 um (matrix, seed 1); 1.02 and 1.06 put one run within 2 % there, and span enough of
-    // the line for the fit when neither lands.
-    std::vector<double> strength_factors{1.02, 1.06};
+    // The first strength run is at σ̄c = target / expected_strength_ratio: a run within the
+    // tolerance of the target is the calibration, so a good guess ends the stage after one run.
+    // Y_mc/σ̄c measured on the 63 um matrix sample, seed 1: 1.212 (placement order) and 1.249
+    // (curve order); 1.23 lands both within 2 %. first_bond_strength > 0 overrides it.
+    double expected_strength_ratio = 1.23;
+    double first_bond_strength = 0.0;  // σ̄c of the first strength run; 0: from expected_strength_ratio
+    // When the first run misses, σ̄c* is predicted by the line through it whose intercept is
+    // strength_intercept_share x the target (Y(σ̄c) does not pass through the origin: friction
+    // carries load after bonds break). Measured shares (lines through the runs of one calibration):
+    // 0.041 on the 63 um matrix sample (seed 1, curve order), 0.072 on the 10 um regression
+    // sample; 0 gives the prediction through the origin. With 0.06 a run at 72 MPa predicts σ̄c*
+    // 0.7 % high and 2.3 % low on those two samples (through the origin: 1.4 % and 15 % low).
+    double strength_intercept_share = 0.06;
+    // x that prediction, run side by side: a run within the tolerance is the result, else they
+    // and the first run are fitted by a line and its root verified.
+    std::vector<double> strength_factors{0.98, 1.02};
     double strength_tolerance = 0.02;  // relative, on the verified strength
     int max_strength_iterations = 2;   // extra fit + verify rounds
-    double first_bond_strength = 0.0;  // σ̄c of the first strength run; 0: 0.6 x target strength
     double damping = 0.7;
     int threads = 1;               // in all: tests side by side share them (concurrent_tests)
     // Tests that do not depend on each other's results run this many at a time, each on an
     // equal share of `threads` (core/task_pool.hpp): the probes of each elastic evaluation;
-    // direct shear and the first strength run; the strength_factors runs; the platen test and the
-    // first verification run. The results and the evaluations' order do not depend on it (each
-    // test is its own model).
+    // the first strength run, direct shear and the platen test; the strength_factors runs. The
+    // results and the evaluations' order do not depend on it (each test is its own model).
     int concurrent_tests = 1;
     // The sample's particles renumbered along a space-filling curve before sigma_0 is installed
     // (specimen/spatial_order.hpp): the same discs, 1.25x faster steps on one thread and 2.6x
@@ -119,6 +128,10 @@ inline void check(const CalibrationOptions& o) {
     require_in_range("target nu", o.targets.poisson_ratio, 1e-3, 0.999);
     require_in_range("calibration tolerance", o.tolerance, 1e-6, 0.2);
     require_in_range("calibration strength_tolerance", o.strength_tolerance, 1e-6, 0.5);
+    require_positive("calibration expected_strength_ratio", o.expected_strength_ratio);
+    require_in_range("calibration strength_intercept_share", o.strength_intercept_share, 0.0, 0.5);
+    for (const double f : o.strength_factors) require_positive("calibration strength_factors", f);
+    require_non_negative("calibration first_bond_strength (Pa)", o.first_bond_strength);
     require_non_negative("calibration installed_stress (Pa)", o.installed_stress);
     if (o.threads < 1) throw_invalid("calibration threads", o.threads, "must be >= 1");
     if (o.concurrent_tests < 1) throw_invalid("calibration concurrent_tests", o.concurrent_tests, "must be >= 1");

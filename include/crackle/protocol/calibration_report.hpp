@@ -269,10 +269,11 @@ inline void write_calibration_plots(const CalibrationResult& r, const std::files
     p.title("Fig 7: macro compressive strength against bond strength")
         .xlabel("bond strength (MPa), tensile = shear")
         .ylabel("peak stress (MPa)")
-        .add_series("DEM", xs, ys, dots)
-        .add_series(fmt::format("fit: {:.3g} x + {:.3g} MPa", r.strength_line.slope, r.strength_line.intercept * 1e-6), lx, ly,
-                    {.line_width = 1.2, .dash = "4 3"})
-        .add_series("Y_mc (target)", lx, yt, {.colour = "#000000", .line_width = 1.2, .dash = "6 4"})
+        .add_series("DEM", xs, ys, dots);
+    if (std::isfinite(r.strength_line.slope))  // no line when the first run was the calibration
+        p.add_series(fmt::format("fit: {:.3g} x + {:.3g} MPa", r.strength_line.slope, r.strength_line.intercept * 1e-6), lx,
+                     ly, {.line_width = 1.2, .dash = "4 3"});
+    p.add_series("Y_mc (target)", lx, yt, {.colour = "#000000", .line_width = 1.2, .dash = "6 4"})
         .add_series("cohesion c (Eq 25)", lx, yc, {.colour = "#777777", .line_width = 1.2, .dash = "2 3"});
     detail::plot_to(p, dir / "fig7_strength.svg");
 }
