@@ -211,3 +211,27 @@ TEST_CASE("calibration: its parameters probed on a fresh sample of the packing g
     MESSAGE("nu " << r.nu << " on the calibration's sample, " << other.nu << " installed in the calibrated material");
     CHECK(other.nu != r.nu);
 }
+
+TEST_CASE("calibration: bad strength-chain options are refused by name, NaN and inf included") {
+    const auto refused = [](auto set, const char* name) {
+        auto o = quiet();
+        set(o);
+        CAPTURE(name);
+        CHECK_THROWS_WITH_AS(protocol::check(o), doctest::Contains(name), InvalidArgument);
+    };
+    for (const double bad : {0.0, -1.0, double(NAN), double(INFINITY)}) {
+        CAPTURE(bad);
+        refused([&](auto& o) { o.expected_strength_ratio = bad; }, "expected_strength_ratio");
+        refused([&](auto& o) { o.strength_factors = {1.0, bad}; }, "strength_factors");
+    }
+    for (const double bad : {-1.0, double(NAN), double(INFINITY)}) {
+        CAPTURE(bad);
+        refused([&](auto& o) { o.first_bond_strength = bad; }, "first_bond_strength");
+        refused([&](auto& o) { o.strength_intercept_share = bad; }, "strength_intercept_share");
+    }
+    refused([](auto& o) { o.strength_intercept_share = 0.6; }, "strength_intercept_share");
+    auto ok = quiet();
+    ok.first_bond_strength = 0.0;  // 0: from the expected ratio
+    ok.strength_intercept_share = 0.0;  // 0: through the origin
+    CHECK_NOTHROW(protocol::check(ok));
+}
