@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     double size_um = 63.0, target_E = NAN, target_nu = NAN, target_strength = NAN, tolerance = 0.005;
     int samples = 1, concurrent_tests = 0;
     std::vector<double> bracket{2.0, 4.0};
-    double elastic_rate = 0.0, strength_rate = 0.0, dt_factor = 2.0, sigma0 = 1e6, probe_strain = 1e-5, probe_relax = 1e-6;
+    double elastic_rate = 0.0, strength_rate = 0.0, strength_ratio = protocol::CalibrationOptions{}.expected_strength_ratio, dt_factor = 2.0, sigma0 = 1e6, probe_strain = 1e-5, probe_relax = 1e-6;
     bool consistent = false, no_strength = false, no_comparison = false, creation_order = false;
     std::string check_file;
     app.add_option("--material", material, "matrix or fibre")->check(CLI::IsMember({"matrix", "fibre"}))->capture_default_str();
@@ -50,6 +50,10 @@ int main(int argc, char** argv) {
     app.add_option("--tolerance", tolerance, "relative tolerance on E and nu")->check(number_in(1e-5, 0.2))->capture_default_str();
     app.add_option("--elastic-rate", elastic_rate, "strain rate of the elastic tests (1/s); 0: 3e-5 strain per wave transit")->check(number_in(0.0))->capture_default_str();
     app.add_option("--strength-rate", strength_rate, "strain rate of the strength tests (1/s); 0: 3e-4 strain per wave transit")->check(number_in(0.0))->capture_default_str();
+    app.add_option("--expected-strength-ratio", strength_ratio, "Y_mc / bond strength expected of the first strength "
+                                                               "run (63 um matrix: 1.21-1.25; 30 um: 1.12); a run "
+                                                               "within 2 % of the target ends the stage")
+        ->check(number_in(0.01, 100.0))->capture_default_str();
     app.add_option("--dt-factor", dt_factor, "dt / critical step; > 1 uses density scaling (default 2: bench/time_step_error)")->check(number_in(0.01, 100.0))->capture_default_str();
     app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing's walls before bonding; 0: as packed")->check(number_in(0.0))->capture_default_str();
     app.add_option("--probe-strain", probe_strain, "amplitude of the homogeneous strain probes that measure E and nu")->check(number_in(1e-7, 1e-2))->capture_default_str();
@@ -87,6 +91,7 @@ int main(int argc, char** argv) {
         o.comparison_tests = !no_comparison;
         o.elastic.strain_rate = o.shear.strain_rate = elastic_rate;
         o.strength.strain_rate = strength_rate;
+        o.expected_strength_ratio = strength_ratio;
         o.elastic.dt_factor = o.shear.dt_factor = o.strength.dt_factor = dt_factor;
         o.threads = c.threads;
         o.concurrent_tests = concurrent_tests > 0 ? concurrent_tests : c.threads;

@@ -55,7 +55,7 @@ crackle_example_test(custom_velocity_1e-12 custom_bond_law EXIT 1 EXPECT "--velo
 crackle_example_test(custom_no_break custom_bond_law EXIT 2 EXPECT "did not break" "--max-strain 0.002"
                      ARGS --max-strain 2e-3 --out %WORK%/out)
 # NaN and infinity: CLI11's own validators let them through.
-foreach(opt IN ITEMS target-E target-nu target-strength elastic-rate strength-rate)
+foreach(opt IN ITEMS target-E target-nu target-strength elastic-rate strength-rate expected-strength-ratio)
   crackle_example_test(calibrate_${opt}_nan calibrate EXIT nonzero EXPECT "--${opt}" "nan"
                        ARGS --${opt} nan --out %WORK%/out)
 endforeach()
