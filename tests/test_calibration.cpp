@@ -235,3 +235,14 @@ TEST_CASE("calibration: bad strength-chain options are refused by name, NaN and 
     ok.strength_intercept_share = 0.0;  // 0: through the origin
     CHECK_NOTHROW(protocol::check(ok));
 }
+
+TEST_CASE("calibration: the first strength run's prediction of the bond strength, by hand") {
+    // The line through (100 MPa, 50 MPa) with intercept 0.06 x 120 = 7.2 MPa reaches 120 MPa at
+    // 100 x 112.8 / 42.8 MPa; through the origin it would be 240 MPa.
+    CHECK(protocol::detail::predicted_bond_strength(100e6, 50e6, 120e6, 0.06) ==
+          doctest::Approx(100e6 * 112.8 / 42.8).epsilon(1e-12));
+    CHECK(protocol::detail::predicted_bond_strength(100e6, 50e6, 120e6, 0.0) == doctest::Approx(240e6).epsilon(1e-12));
+    // A first run that carried less than twice the intercept: the line would barely rise, so
+    // the prediction falls back to the origin (100 x 120 / 10).
+    CHECK(protocol::detail::predicted_bond_strength(100e6, 10e6, 120e6, 0.06) == doctest::Approx(1200e6).epsilon(1e-12));
+}

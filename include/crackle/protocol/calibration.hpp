@@ -241,7 +241,7 @@ inline void calibrate_strength(const CalibrationSample& pk, const CalibrationOpt
             if (detail::within(res.strength, Y, o.strength_tolerance)) break;
         }
     }
-    if (xs.size() >= 2) res.strength_line = fit_line(xs, ys);
+    res.strength_line = fit_line(xs, ys);  // NaN after one run: no line, and none is drawn
     res.strength_calibrated = detail::within(res.strength, Y, o.strength_tolerance);
     if (!res.strength_calibrated)
         throw CalibrationError(
@@ -294,7 +294,9 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     std::vector<Job> jobs;
     if (strength) jobs.push_back(Job::first_strength);
     if (o.comparison_tests) jobs.push_back(Job::shear), jobs.push_back(Job::platen);
-    const auto share = share_threads(jobs.size(), o.concurrent_tests, o.threads);
+    // Two workers at most: the strength run on one, the comparison tests one after the other on
+    // the second, so with more threads the strength run gets its share of them.
+    const auto share = share_threads(std::min<std::size_t>(jobs.size(), 2), o.concurrent_tests, o.threads);
     const std::size_t first_strength_index = res.evaluations.size();
     auto done = run_jobs(jobs.size(), share.workers, [&](std::size_t k) {
         SideBySide r;
