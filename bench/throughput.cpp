@@ -1,6 +1,7 @@
 // Throughput of the standard scene: particle-steps and bond-steps per second.
 //
 //   throughput [--threads N] [--steps S] [--composition all|full|reduced] [--repeat K] [--json]
+//              [--thread-use fixed|fastest]
 //
 // `all` (the default) runs the bare kernel (bare_kernel.hpp), the reduced and the full
 // composition in turn within each repeat, so their ratios come from the same minutes.
@@ -133,7 +134,14 @@ int main(int argc, char** argv) {
     app.add_option("--nx", o.nx, "discs per row")->check(CLI::Range(2, 100000));
     app.add_option("--ny", o.ny, "rows")->check(CLI::Range(2, 100000));
     app.add_flag("--json", o.json, "print one JSON object");
+    std::string thread_use = "fixed";
+    app.add_option("--thread-use", thread_use,
+                   "fixed = every step on --threads; fastest = the thread governor's choice among --threads, its "
+                   "halves and one (engine/thread_governor.hpp; the examples' default)")
+        ->check(CLI::IsMember({"fixed", "fastest"}))
+        ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
+    if (thread_use == "fastest") crackle::default_thread_use() = crackle::ThreadUse::fastest;
     if (o.composition == "all") return run_all(o);
 
     const Result r = o.composition == "full" ? run<bench::Full>(o) : run<bench::Reduced>(o);
@@ -149,19 +157,19 @@ int main(int argc, char** argv) {
         std::string times;
         for (std::size_t k = 0; k < r.seconds.size(); ++k) times += fmt::format("{}{:.6f}", k ? ", " : "", r.seconds[k]);
         fmt::print(
-            "{{\"composition\": \"{}\", \"threads\": {}, \"particles\": {}, \"bonds\": {}, \"contacts\": {}, "
+            "{{\"composition\": \"{}\", \"threads\": {}, \"thread_use\": \"{}\", \"particles\": {}, \"bonds\": {}, \"contacts\": {}, "
             "\"steps\": {}, \"repeat\": {}, \"dt_s\": {:.6g}, \"critical_dt_s\": {:.6g}, "
             "\"median_s\": {:.6f}, \"min_s\": {:.6f}, \"seconds\": [{}], "
             "\"particle_steps_per_s\": {:.6g}, \"particle_steps_per_s_best\": {:.6g}, "
             "\"bond_steps_per_s\": {:.6g}, \"bytes_per_particle\": {}, \"bytes_per_bond\": {}, "
             "\"bytes_per_contact\": {}, \"threaded_bytes_per_pair\": {}, \"peak_rss_bytes\": {}, "
             "\"check_mean_y\": {:.17g}}}\n",
-            o.composition, o.threads, r.particles, r.bonds, r.contacts, o.steps, o.repeat, r.dt, r.critical, med, mn,
+            o.composition, o.threads, thread_use, r.particles, r.bonds, r.contacts, o.steps, o.repeat, r.dt, r.critical, med, mn,
             times, ps / med, ps / mn, bs / med, r.bytes_per_particle, r.bytes_per_bond, r.bytes_per_contact,
             threaded_extra, rss, r.check);
         return 0;
     }
-    fmt::print("crackle throughput: {} composition, {} thread(s)\n", o.composition, o.threads);
+    fmt::print("crackle throughput: {} composition, {} thread(s), thread use {}\n", o.composition, o.threads, thread_use);
     fmt::print("  scene      {} x {} lattice: {} particles, {} bonds", o.nx, o.ny, r.particles, r.bonds);
     if (o.composition == "full") fmt::print(", {} contact pairs ({} in compression)", r.contacts, r.active_contacts);
     fmt::print("\n  time step  dt = {:.4g} s = 0.5 x critical {:.4g} s; {} steps x {} repeat(s)\n", r.dt, r.critical,

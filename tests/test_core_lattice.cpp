@@ -295,3 +295,30 @@ TEST_CASE("lattice: bit-identical results run twice and on one or two threads") 
         CHECK(same_bits(a.pair_set<law::LinearContact>().second, o->pair_set<law::LinearContact>().second));
     }
 }
+
+TEST_CASE("lattice: a run whose thread count changes from step to step is bit-identical to one thread") {
+    // The governor (engine/thread_governor.hpp) may switch between the serial and the threaded
+    // step at any step; with no minimum window and no hold it re-times all the time, so the
+    // count changes every few steps whatever the timings say.
+    auto a = stirred_lattice(1), c = stirred_lattice(2);
+    c.set_thread_use(ThreadUse::fastest, {.window_s = 0.0, .window_steps = 3, .hold_s = 0.0});
+    const int steps = 3000;
+    a.run(steps);
+    c.run(steps);
+    CHECK(c.thread_governor().decisions() > 100);
+    CHECK(a.events().count(PairOutcome::broke_tension) > 0);
+    const auto& p = a.particles();
+    const auto& q = c.particles();
+    CHECK(same_bits(p.position, q.position));
+    CHECK(same_bits(p.velocity, q.velocity));
+    CHECK(same_bits(p.spin, q.spin));
+    CHECK(same_bits(p.force, q.force));
+    CHECK(same_bits(p.torque, q.torque));
+    REQUIRE(a.events().size() == c.events().size());
+    for (std::size_t k = 0; k < a.events().size(); ++k) {
+        CHECK(a.events().events()[k].step == c.events().events()[k].step);
+        CHECK(a.events().events()[k].i == c.events().events()[k].i);
+        CHECK(a.events().events()[k].j == c.events().events()[k].j);
+    }
+    CHECK(same_bits(a.pair_set<law::LinearContact>().first, c.pair_set<law::LinearContact>().first));
+}

@@ -6,6 +6,8 @@
 // bounds with %f ("not in range 0.000000 to 179769313486231570814527...") and turn 1e-9 into
 // 0.000000; these say what is wrong in plain terms: "--velocity: value -1 is not a finite
 // number > 0".
+#include "crackle/engine/thread_governor.hpp"
+
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -78,6 +80,16 @@ inline void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed =
     app.add_option("--threads", o.threads, "threads for the step loops (default: OMP_NUM_THREADS, else all cores)")
         ->check(CLI::Range(1, 1024))
         ->capture_default_str();
+    // run_main starts every program on ThreadUse::fastest; only a change is applied here.
+    app.add_option_function<std::string>(
+           "--thread-use",
+           [](const std::string& v) {
+               crackle::default_thread_use() = v == "fixed" ? crackle::ThreadUse::fixed : crackle::ThreadUse::fastest;
+           },
+           "fastest: each step on as many of the threads as currently time fastest, re-timed every few seconds "
+           "(results do not change); fixed: always all of them")
+        ->check(CLI::IsMember({"fastest", "fixed"}))
+        ->default_str("fastest");
     if (with_seed)
         app.add_option("--seed", o.seed, "random seed")->check(unsigned_integer())->capture_default_str();
     app.add_flag("--quiet", o.quiet, "no progress lines");

@@ -7,6 +7,7 @@
 #include "checkpoint.hpp"
 #include "png.hpp"
 
+#include "crackle/engine/thread_governor.hpp"
 #include "crackle/engine/threads.hpp"
 #include "crackle/engine/wait_policy.hpp"
 #include "crackle/io/run_folder.hpp"
@@ -66,6 +67,9 @@ public:
 template <class Fn>
 int run_main(int argc, char** argv, CLI::App& app, Fn&& run) {
     ensure_wait_policy();
+    // The wait policy is fixed from here on; the governor makes up for it being the wrong one
+    // later (engine/thread_governor.hpp). --thread-use fixed turns it off.
+    crackle::default_thread_use() = crackle::ThreadUse::fastest;
     const std::string name = app.get_name().empty() ? "example" : app.get_name();
     try {
         const auto args = arguments_to_parse(argc, argv, app);  // --resume DIR: the run's own options

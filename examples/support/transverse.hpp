@@ -189,6 +189,7 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     js.set("damping", t.damping).set("max_mass_factor", r.max_mass_factor).set("quasi_static", r.quasi_static);
     js.set("release_events", r.release_events).set("size_um", o.size_um).set("vf", o.vf).set("seed", o.common.seed);
     js.set("porosity", o.porosity).set("threads", o.common.threads).set("wall_s", r.wall_seconds);
+    js.set("thread_use", crackle::default_thread_use() == crackle::ThreadUse::fixed ? "fixed" : "fastest");
     js.set("resumed_from_step", r.resumed_from_step);
     set_materials_summary(js, spec, rve);
     std::vector<std::string> problems;

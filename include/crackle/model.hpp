@@ -26,6 +26,7 @@
 #include "crackle/engine/rebuild_trigger.hpp"
 #include "crackle/engine/scene_checks.hpp"
 #include "crackle/engine/step_region.hpp"
+#include "crackle/engine/thread_governor.hpp"
 #include "crackle/engine/threads.hpp"
 #include "crackle/engine/time_step_control.hpp"
 #include "crackle/events.hpp"
@@ -37,6 +38,7 @@
 #include "crackle/storage/concepts.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -141,12 +143,20 @@ public:
     Wall<D>& wall(std::size_t k) { return walls_.at(k); }
     const std::vector<Wall<D>>& walls() const { return walls_; }
 
-    // One thread unless told; crackle::default_threads() gives the machine's count.
+    // One thread unless told; crackle::default_threads() gives the machine's count. With
+    // ThreadUse::fastest (the default where crackle::default_thread_use() says so) steps use
+    // as many of them as time fastest now (engine/thread_governor.hpp); results do not change.
     void set_threads(int n) {
         if (n < 1) throw_invalid("threads", n, "must be >= 1");
         threads_ = n;
     }
+    void set_thread_use(ThreadUse use, ThreadGovernorSettings settings = {}) {
+        thread_use_ = use;
+        governor_ = ThreadGovernor(settings);
+    }
     int threads() const { return threads_; }
+    ThreadUse thread_use() const { return thread_use_; }
+    const ThreadGovernor& thread_governor() const { return governor_; }
 
     // ---- time step ----------------------------------------------------------------------
     // Eq 27 over every particle and every stiffness acting on it (bonds, contact
@@ -182,8 +192,14 @@ public:
     void step() {
         if (!(dt() > 0.0)) throw InvalidArgument("Model::step: no time step set (call set_time_step or use_critical_fraction)");
         prepare();  // particles, bonds or walls added since the time step was set: check it again
-        if (threads_ > 1) step_threaded();
-        else step_serial();
+        if (thread_use_ == ThreadUse::fastest && threads_ > 1) {
+            const int t = governor_.threads_for_next_step(threads_);
+            const auto start = std::chrono::steady_clock::now();
+            step_on(t);
+            governor_.step_took(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        } else {
+            step_on(threads_);
+        }
         for (auto& w : walls_) w.point += w.velocity * dt();
         time_ += dt();
         ++step_;
@@ -323,6 +339,10 @@ private:
         if (r >= 0) first_bad = std::min(first_bad, r);
     }
 
+    void step_on(int threads) {
+        if (threads > 1) step_threaded(threads);
+        else step_serial();
+    }
     void step_serial() {
         if (tracking()) rebuild_if_needed(max_displacement2(0, size()));
         zero_forces(particles_);
@@ -334,11 +354,11 @@ private:
     }
 
     // The whole step in one parallel region (engine/step_region.hpp).
-    void step_threaded() {
+    void step_threaded(int threads) {
         const std::size_t n = size();
-        if (pending_.size() < static_cast<std::size_t>(threads_)) pending_.resize(static_cast<std::size_t>(threads_));
+        if (pending_.size() < static_cast<std::size_t>(threads)) pending_.resize(static_cast<std::size_t>(threads));
         const auto bad = run_step_region(
-            threads_, n, [&](std::size_t b, std::size_t e) { return tracking() ? max_displacement2(b, e) : 0.0; },
+            threads, n, [&](std::size_t b, std::size_t e) { return tracking() ? max_displacement2(b, e) : 0.0; },
             [&](double md2) {
                 if (tracking()) rebuild_if_needed(md2);
                 std::apply([&](auto&... s) { links_.refresh(s...); }, pairs_);
@@ -378,6 +398,8 @@ private:
     double time_ = 0.0;
     std::int64_t step_ = 0;
     int threads_ = 1;
+    ThreadUse thread_use_ = default_thread_use();
+    ThreadGovernor governor_;
     bool dirty_ = true;
 };
 

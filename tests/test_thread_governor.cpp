@@ -1,0 +1,79 @@
+// The thread governor's choices, fed timings by hand (engine/thread_governor.hpp); that a
+// model's result does not depend on them is tests/test_core_lattice.cpp's.
+#include "crackle/engine/thread_governor.hpp"
+
+#include <doctest/doctest.h>
+
+#include <functional>
+
+using namespace crackle;
+
+namespace {
+
+// Runs `steps` steps, each taking seconds_per_step(threads) of pretend wall time; returns the
+// count the governor uses at the end.
+int drive(ThreadGovernor& g, int max_threads, int steps, const std::function<double(int)>& seconds_per_step) {
+    int t = 0;
+    for (int s = 0; s < steps; ++s) {
+        t = g.threads_for_next_step(max_threads);
+        g.step_took(seconds_per_step(t));
+    }
+    return g.threads_for_next_step(max_threads);
+}
+
+const ThreadGovernorSettings quick{.window_s = 0.01, .window_steps = 4, .hold_s = 1.0, .slowdown = 1.3, .prefer_fewer = 1.05};
+
+}  // namespace
+
+TEST_CASE("thread governor: keeps two threads where they are faster, one where it is") {
+    ThreadGovernor fast_pair(quick);
+    CHECK(drive(fast_pair, 2, 200, [](int t) { return t == 2 ? 0.6e-3 : 1.0e-3; }) == 2);
+    CHECK(fast_pair.decisions() == 1);
+    REQUIRE(fast_pair.candidates().size() == 2);
+    CHECK(fast_pair.last_timing()[0] == doctest::Approx(0.6e-3));
+    CHECK(fast_pair.last_timing()[1] == doctest::Approx(1.0e-3));
+
+    ThreadGovernor collapsed_pair(quick);  // the spinning collapse on a busy machine
+    CHECK(drive(collapsed_pair, 2, 200, [](int t) { return t == 2 ? 4.0e-3 : 1.0e-3; }) == 1);
+}
+
+TEST_CASE("thread governor: more threads must be clearly faster to be chosen") {
+    ThreadGovernor g(quick);
+    CHECK(drive(g, 2, 200, [](int t) { return t == 2 ? 0.97e-3 : 1.0e-3; }) == 1);  // 3 % faster only
+    ThreadGovernor h(quick);
+    CHECK(drive(h, 2, 200, [](int t) { return t == 2 ? 0.9e-3 : 1.0e-3; }) == 2);
+}
+
+TEST_CASE("thread governor: candidates are the count halved down to one; the fastest wins") {
+    ThreadGovernor g(quick);
+    CHECK(drive(g, 8, 400, [](int t) { return t == 8 ? 3e-3 : t == 4 ? 0.5e-3 : t == 2 ? 0.7e-3 : 1e-3; }) == 4);
+    CHECK(g.candidates() == std::vector<int>{8, 4, 2, 1});
+    ThreadGovernor one(quick);
+    CHECK(drive(one, 1, 50, [](int) { return 1e-3; }) == 1);
+    CHECK(one.decisions() == 0);
+}
+
+TEST_CASE("thread governor: re-times at once when the chosen count slows down, and every hold_s") {
+    // Two threads are faster until step 300, when the machine fills up and they collapse.
+    ThreadGovernor g(quick);
+    int step = 0;
+    const auto machine = [&](int t) {
+        ++step;
+        if (step < 300) return t == 2 ? 0.5e-3 : 1.0e-3;
+        return t == 2 ? 5.0e-3 : 1.0e-3;
+    };
+    CHECK(drive(g, 2, 299, machine) == 2);
+    const auto before = g.decisions();
+    CHECK(drive(g, 2, 60, machine) == 1);  // within a few windows, not after hold_s
+    CHECK(g.decisions() == before + 1);
+
+    // Held on one thread, the machine frees up again: the next re-timing (hold_s = 1 s of steps)
+    // goes back to two; one thread's steps did not slow down, so only the hold brings it.
+    int later = 0;
+    const auto freed = [&](int t) {
+        ++later;
+        return t == 2 ? 0.5e-3 : 1.0e-3;
+    };
+    CHECK(drive(g, 2, 500, freed) == 1);  // 0.5 s held: not yet
+    CHECK(drive(g, 2, 700, freed) == 2);
+}
