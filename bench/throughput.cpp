@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <chrono>
@@ -41,6 +42,9 @@ struct Result {
     double dt = 0.0, critical = 0.0;
     std::size_t bytes_per_particle = 0, bytes_per_bond = 0, bytes_per_contact = 0;
     double check = 0.0;  // mean y of the particles at the end, to show runs agree
+    std::int64_t governor_decisions = 0;  // --thread-use fastest: decisions in the last repeat
+    int governor_chosen = 0;
+    std::vector<double> governor_timing;  // seconds per step of each candidate, last timing
 };
 
 template <class M>
@@ -72,6 +76,9 @@ Result run(const Options& o) {
         double y = 0.0;
         for (const auto& x : m.particles().position) y += x.y();
         res.check = y / static_cast<double>(m.size());
+        res.governor_decisions = m.thread_governor().decisions();
+        res.governor_chosen = m.thread_governor().chosen();
+        for (double t : m.thread_governor().last_timing()) res.governor_timing.push_back(t * 1e6);
     }
     return res;
 }
@@ -182,5 +189,8 @@ int main(int argc, char** argv) {
     fmt::print(" (+{} B/pair for the threaded path's result slots and CSR); peak RSS {:.1f} MiB\n", threaded_extra,
                static_cast<double>(rss) / (1024.0 * 1024.0));
     fmt::print("  check      mean y at end {:.12g} m\n", r.check);
+    if (thread_use == "fastest")
+        fmt::print("  governor   {} decisions in the last repeat, on {} thread(s) at its end; last timing {} us a step\n",
+                   r.governor_decisions, r.governor_chosen, fmt::join(r.governor_timing, " / "));
     return 0;
 }

@@ -21,7 +21,17 @@ int drive(ThreadGovernor& g, int max_threads, int steps, const std::function<dou
     return g.threads_for_next_step(max_threads);
 }
 
-const ThreadGovernorSettings quick{.window_s = 0.01, .window_steps = 4, .hold_s = 1.0, .slowdown = 1.3, .prefer_fewer = 1.05};
+// Steps for `seconds` of pretend wall time.
+void drive_for(ThreadGovernor& g, int max_threads, double seconds, const std::function<double(int)>& seconds_per_step) {
+    for (double t = 0.0; t < seconds;) {
+        const double dt = seconds_per_step(g.threads_for_next_step(max_threads));
+        g.step_took(dt);
+        t += dt;
+    }
+}
+
+const ThreadGovernorSettings quick{
+    .window_s = 0.01, .window_steps = 4, .first_hold_s = 1.0, .hold_s = 1.0, .slowdown = 1.3, .prefer_fewer = 1.05};
 
 }  // namespace
 
@@ -76,4 +86,19 @@ TEST_CASE("thread governor: re-times at once when the chosen count slows down, a
     };
     CHECK(drive(g, 2, 500, freed) == 1);  // 0.5 s held: not yet
     CHECK(drive(g, 2, 700, freed) == 2);
+}
+
+TEST_CASE("thread governor: the hold doubles while the choice stays, from first_hold_s up to hold_s") {
+    // A timing round takes about 22 ms here (an untimed step and a 10 ms window on two threads,
+    // then on one); holds of 0.1, 0.2, 0.4, then 0.8 s: decisions at about 0.02, 0.14, 0.37,
+    // 0.79, 1.61 and 2.43 s.
+    ThreadGovernor g({.window_s = 0.01, .window_steps = 4, .first_hold_s = 0.1, .hold_s = 0.8});
+    const auto machine = [](int t) { return t == 2 ? 0.5e-3 : 1.0e-3; };
+    drive_for(g, 2, 0.05, machine);
+    CHECK(g.decisions() == 1);
+    drive_for(g, 2, 0.75, machine);  // at 0.8 s: decided after holds of 0.1, 0.2 and 0.4 s
+    CHECK(g.decisions() == 4);
+    drive_for(g, 2, 1.7, machine);  // at 2.5 s: two holds of 0.8 s
+    CHECK(g.decisions() == 6);
+    CHECK(g.chosen() == 2);
 }

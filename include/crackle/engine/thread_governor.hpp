@@ -8,8 +8,10 @@
 // docs/benchmarks.md, session 12). The threaded step is bit-identical to the serial one
 // (tests/test_core_lattice.cpp), so the count can change at any step without changing a
 // result: the governor times short windows of steps on each candidate count (the maximum,
-// halved down to one), keeps the fastest, re-times every `hold_s` seconds, and at once when
-// the chosen count's steps get much slower than when it was chosen.
+// halved down to one), keeps the fastest, re-times after a hold that starts at
+// `first_hold_s` and doubles up to `hold_s` while the choice stays the same (so a choice
+// spoilt by a moment's noise is not kept for long), and at once when the chosen count's steps
+// get much slower than when it was chosen.
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -30,7 +32,8 @@ inline ThreadUse& default_thread_use() {
 struct ThreadGovernorSettings {
     double window_s = 0.05;      // a candidate's timing window: at least this long ...
     std::int64_t window_steps = 8;  // ... and this many steps (after one untimed step)
-    double hold_s = 5.0;         // re-time the candidates this often
+    double first_hold_s = 0.25;  // the first hold, and the hold after the choice changed ...
+    double hold_s = 5.0;         // ... doubling up to this one while it stays the same
     double slowdown = 1.3;       // re-time at once when a held window is this much slower per step
     double prefer_fewer = 1.05;  // more threads must be this much faster to be chosen
 };
@@ -59,7 +62,7 @@ public:
         window_time_ = 0.0;
         window_steps_ = 0;
         if (phase_ == Phase::timing) return timed(per_step);
-        if (per_step > settings_.slowdown * chosen_per_step_ || held_time_ >= settings_.hold_s) retime();
+        if (per_step > settings_.slowdown * chosen_per_step_ || held_time_ >= hold_) retime();
     }
 
     int chosen() const { return chosen_; }
@@ -100,6 +103,8 @@ private:
         std::size_t pick = candidates_.size() - 1;
         while (per_step_[pick] > settings_.prefer_fewer * best) --pick;
         const bool same = candidates_[pick] == candidates_.back();  // the last timed count runs on
+        hold_ = decisions_ > 0 && candidates_[pick] == chosen_ ? std::min(2.0 * hold_, settings_.hold_s)
+                                                               : std::min(settings_.first_hold_s, settings_.hold_s);
         chosen_ = candidates_[pick];
         chosen_per_step_ = per_step_[pick];
         ++decisions_;
@@ -115,6 +120,7 @@ private:
     int max_threads_ = 0;
     int chosen_ = 1;
     double chosen_per_step_ = 0.0;
+    double hold_ = 0.0;
     double window_time_ = 0.0;
     double held_time_ = 0.0;
     std::int64_t window_steps_ = 0;
