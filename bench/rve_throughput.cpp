@@ -2,7 +2,7 @@
 // RVE #seed of the paper's 63 um from the shipped materials, compressed slowly by its top wall,
 // at dt = dt_factor x critical (density scaling above 0.8 x critical, as experiment::TransverseTest).
 //
-//   rve_throughput [--size-um 63] [--seed 1] [--steps 1000] [--repeat 5] [--threads 1,2] [--dt-factor 2]
+//   rve_throughput [--size-um 63] [--seed 1] [--steps 1000] [--repeat 5] [--threads 1,N (N: all cores)] [--dt-factor 2]
 //                  [--strain 1e-4]
 //
 // Prints, as medians of the repeats (threads interleaved within each repeat, so ratios come from
@@ -14,8 +14,10 @@
 //
 // The packing (radius expansion, the slow part) is cached next to this executable as
 // rve_packing_<size>um_seed<k>.csv (packing_io, exact round trip); bonding is redone each run.
+#include "crackle/engine/threads.hpp"
 #ifndef CRACKLE_BENCH_BASELINE
 #include "crackle/engine/pair_links.hpp"
+#include "crackle/engine/wait_policy_start.hpp"
 #endif
 #include "crackle/specimen/packing_io.hpp"
 #include "crackle/specimen/rve.hpp"
@@ -180,7 +182,7 @@ int main(int argc, char** argv) {
     std::uint64_t seed = 1;
     std::int64_t steps = 1000;
     int repeat = 5;
-    std::vector<int> threads{1, 2};
+    std::vector<int> threads{1, std::max(2, crackle::default_threads())};
     bool compare = true, spatial_order = false;
     app.add_option("--size-um", size_um, "RVE side (um)")->check(CLI::Range(15.0, 200.0))->capture_default_str();
     app.add_option("--seed", seed, "RVE number")->capture_default_str();
@@ -194,6 +196,9 @@ int main(int argc, char** argv) {
     app.add_option("--strain", strain, "compression of the top wall over each run's steps")
         ->check(CLI::Range(0.0, 0.05))->capture_default_str();
     CLI11_PARSE(app, argc, argv);
+#ifndef CRACKLE_BENCH_BASELINE
+    crackle::ensure_wait_policy(*std::max_element(threads.begin(), threads.end()));
+#endif
     try {
         specimen::RveSpec spec;
         spec.box = size_um * 1e-6;
@@ -230,9 +235,8 @@ int main(int argc, char** argv) {
 #ifndef CRACKLE_BENCH_BASELINE
         fmt::print("  {} contacts computed in their bond's pass (engine/pair_links.hpp)\n", base.linked_contacts());
 #endif
-        const char* policy = std::getenv("OMP_WAIT_POLICY");
-        fmt::print("  OMP_WAIT_POLICY={} (on a busy machine the default spinning collapses a 2-thread step; "
-                   "set passive)\n", policy ? policy : "(unset)");
+        fmt::print("  wait policy {} (chosen from the load at start unless OMP_WAIT_POLICY or GOMP_SPINCOUNT is "
+                   "set; engine/wait_policy_start.hpp)\n", crackle::wait_policy_in_effect());
         fmt::print("  built in {:.1f} s (packing {} {:.1f} s, bonding {:.1f} s)\n", pack_s + bond_s,
                    cached ? "read from cache" : "made and cached", pack_s, bond_s);
         fmt::print("  critical step {:.4g} s; dt = {:g} x critical = {:.4g} s, density scaling: {} particles, "

@@ -4,13 +4,17 @@
 //              [--thread-use fixed|fastest]
 //
 // `all` (the default) runs the bare kernel (bare_kernel.hpp), the reduced and the full
-// composition in turn within each repeat, so their ratios come from the same minutes.
+// composition on one thread, then both on --threads (default: all cores), in turn within each
+// repeat, so their ratios and speed-ups come from the same minutes.
 //
 // Scene (bench/standard_scene.hpp): 128 x 128 bonded hexagonal lattice, discs of 0.25 um,
 // parallel bonds for E = 4 GPa, ks = kn/5, bottom row fixed, top row driven at 5 mm/s,
 // local damping, dt = 0.5 x the computed critical step. Each repeat builds the scene
 // afresh, takes one untimed step (first-step set-up: CSR, result slots) and times `steps`.
 #include "bare_kernel.hpp"
+#include "crackle/engine/thread_governor.hpp"
+#include "crackle/engine/threads.hpp"
+#include "crackle/engine/wait_policy_start.hpp"
 #include "standard_scene.hpp"
 
 #include <CLI/CLI.hpp>
@@ -28,7 +32,7 @@ namespace {
 using namespace crackle;
 
 struct Options {
-    int threads = 1;
+    int threads = crackle::default_threads();
     std::int64_t steps = 10000;
     int nx = 128, ny = 128;
     std::string composition = "all";
@@ -76,9 +80,11 @@ Result run(const Options& o) {
         double y = 0.0;
         for (const auto& x : m.particles().position) y += x.y();
         res.check = y / static_cast<double>(m.size());
-        res.governor_decisions = m.thread_governor().decisions();
-        res.governor_chosen = m.thread_governor().chosen();
-        for (double t : m.thread_governor().last_timing()) res.governor_timing.push_back(t * 1e6);
+        if constexpr (requires { m.thread_governor(); }) {  // a baseline build's headers may predate it
+            res.governor_decisions = m.thread_governor().decisions();
+            res.governor_chosen = m.thread_governor().chosen();
+            for (double t : m.thread_governor().last_timing()) res.governor_timing.push_back(t * 1e6);
+        }
     }
     return res;
 }
@@ -89,11 +95,14 @@ double median(std::vector<double> v) {
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// Bare kernel, reduced and full, one repeat of each in turn; medians and ratios to bare.
+// Bare kernel, reduced and full on one thread and (if --threads > 1) on --threads, one repeat of
+// each in turn; medians, ratios to bare and each composition's speed-up on the threads.
 int run_all(const Options& o) {
-    Options one = o;
-    one.repeat = 1;
-    std::vector<double> bare_s, reduced_s, full_s;
+    const bool threaded = o.threads > 1;
+    Options one = o, many = o;
+    one.repeat = many.repeat = 1;
+    one.threads = 1;
+    std::vector<double> bare_s, reduced_s, full_s, reduced_n_s, full_n_s;
     double check_bare = 0.0, check_reduced = 0.0;
     std::size_t n = 0;
     for (int rep = 0; rep < o.repeat; ++rep) {
@@ -104,24 +113,40 @@ int run_all(const Options& o) {
         reduced_s.push_back(red.seconds.front());
         check_reduced = red.check;
         full_s.push_back(run<bench::Full>(one).seconds.front());
+        if (threaded) {
+            reduced_n_s.push_back(run<bench::Reduced>(many).seconds.front());
+            full_n_s.push_back(run<bench::Full>(many).seconds.front());
+        }
         n = red.particles;
     }
     const double ps = static_cast<double>(n) * static_cast<double>(o.steps);
     const double b = ps / median(bare_s), red = ps / median(reduced_s), full = ps / median(full_s);
+    const double red_n = threaded ? ps / median(reduced_n_s) : red, full_n = threaded ? ps / median(full_n_s) : full;
     if (o.json) {
         fmt::print("{{\"composition\": \"all\", \"threads\": {}, \"particles\": {}, \"steps\": {}, \"repeat\": {}, "
                    "\"bare_particle_steps_per_s\": {:.6g}, \"reduced_particle_steps_per_s\": {:.6g}, "
                    "\"full_particle_steps_per_s\": {:.6g}, \"reduced_over_bare\": {:.4f}, \"full_over_bare\": {:.4f}, "
+                   "\"reduced_threaded_particle_steps_per_s\": {:.6g}, \"full_threaded_particle_steps_per_s\": {:.6g}, "
+                   "\"reduced_speedup\": {:.4f}, \"full_speedup\": {:.4f}, "
                    "\"check_mean_y_bare\": {:.17g}, \"check_mean_y_reduced\": {:.17g}}}\n",
-                   o.threads, n, o.steps, o.repeat, b, red, full, red / b, full / b, check_bare, check_reduced);
+                   o.threads, n, o.steps, o.repeat, b, red, full, red / b, full / b, red_n, full_n, red_n / red,
+                   full_n / full, check_bare, check_reduced);
         return 0;
     }
-    fmt::print("crackle throughput: bare kernel (1 thread), reduced and full ({} thread(s)), {} particles, "
-               "{} steps x {} repeat(s), interleaved\n", o.threads, n, o.steps, o.repeat);
+    fmt::print("crackle throughput: bare kernel, reduced and full on 1 thread{}, {} particles, {} steps x {} "
+               "repeat(s), interleaved (medians); wait policy {}\n",
+               threaded ? fmt::format(" and on {}", o.threads) : std::string{}, n, o.steps, o.repeat,
+               crackle::wait_policy_in_effect());
     fmt::print("  bare kernel   {:6.2f} M particle-steps/s\n", b * 1e-6);
     fmt::print("  reduced       {:6.2f} M particle-steps/s  ({:.3f} x bare)\n", red * 1e-6, red / b);
     fmt::print("  full          {:6.2f} M particle-steps/s  ({:.3f} x bare, {:.3f} x reduced)\n", full * 1e-6, full / b,
                full / red);
+    if (threaded) {
+        fmt::print("  reduced, {} threads {:6.2f} M particle-steps/s  ({:.3f} x 1 thread)\n", o.threads, red_n * 1e-6,
+                   red_n / red);
+        fmt::print("  full, {} threads    {:6.2f} M particle-steps/s  ({:.3f} x 1 thread)\n", o.threads, full_n * 1e-6,
+                   full_n / full);
+    }
     fmt::print("  check         mean y at end: bare {:.12g} m, reduced {:.12g} m\n", check_bare, check_reduced);
     return 0;
 }
@@ -131,7 +156,10 @@ int run_all(const Options& o) {
 int main(int argc, char** argv) {
     Options o;
     CLI::App app{"crackle throughput: particle-steps/s of the standard bonded-lattice scene"};
-    app.add_option("--threads", o.threads, "threads (OpenMP)")->check(CLI::PositiveNumber);
+    app.add_option("--threads", o.threads,
+                   "threads (OpenMP; default OMP_NUM_THREADS, else all cores); all also runs everything on 1 thread")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
     app.add_option("--steps", o.steps, "timed steps per repeat")->check(CLI::PositiveNumber);
     app.add_option("--composition", o.composition,
                    "full = Laws<LinearContact, ParallelBond> + CellList; reduced = Laws<ParallelBond> + None; "
@@ -148,6 +176,9 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"fixed", "fastest"}))
         ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
+#ifndef CRACKLE_BENCH_BASELINE
+    crackle::ensure_wait_policy(o.threads);  // unless OMP_WAIT_POLICY or GOMP_SPINCOUNT is set
+#endif
     if (thread_use == "fastest") crackle::default_thread_use() = crackle::ThreadUse::fastest;
     if (o.composition == "all") return run_all(o);
 
@@ -176,7 +207,8 @@ int main(int argc, char** argv) {
             threaded_extra, rss, r.check);
         return 0;
     }
-    fmt::print("crackle throughput: {} composition, {} thread(s), thread use {}\n", o.composition, o.threads, thread_use);
+    fmt::print("crackle throughput: {} composition, {} thread(s), thread use {}, wait policy {}\n", o.composition,
+               o.threads, thread_use, crackle::wait_policy_in_effect());
     fmt::print("  scene      {} x {} lattice: {} particles, {} bonds", o.nx, o.ny, r.particles, r.bonds);
     if (o.composition == "full") fmt::print(", {} contact pairs ({} in compression)", r.contacts, r.active_contacts);
     fmt::print("\n  time step  dt = {:.4g} s = 0.5 x critical {:.4g} s; {} steps x {} repeat(s)\n", r.dt, r.critical,

@@ -9,7 +9,7 @@
 
 #include "crackle/engine/thread_governor.hpp"
 #include "crackle/engine/threads.hpp"
-#include "crackle/engine/wait_policy.hpp"
+#include "crackle/engine/wait_policy_start.hpp"
 #include "crackle/io/run_folder.hpp"
 
 #include <CLI/CLI.hpp>
@@ -28,33 +28,9 @@
 
 namespace examples {
 
-// libgomp reads OMP_WAIT_POLICY and GOMP_SPINCOUNT once, when it is loaded, and its default
-// (300k spins) collapses two threads on a busy machine, while passive waiting (no spin) costs
-// an idle machine most of its second thread (docs/reliability.md). So unless the user chose,
-// the program measures how busy the cores are for 0.1 s, sets the policy for that
-// (crackle::wait_policy_for) and re-executes itself once, before any thread exists; the
-// variable it sets is also the guard against a second exec (and sweep cases inherit it).
-// Returns only when no re-exec was needed or it failed (the run then goes on as it is).
-// The process's own command line (/proc/self/cmdline) is what gets re-executed, not the argv
-// run_main was given: a sweep case parses a rebuilt argv without the hidden case flag (and
-// without the null entry execv needs), and re-executing that would start the driver instead.
-inline void ensure_wait_policy() {
-    if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
-    std::ifstream in("/proc/self/cmdline", std::ios::binary);
-    std::vector<std::string> words;
-    for (std::string w; std::getline(in, w, '\0');) words.push_back(w);
-    if (words.empty()) return;
-    std::vector<char*> argv;
-    for (auto& w : words) argv.push_back(w.data());
-    argv.push_back(nullptr);
-    const double busy = crackle::busy_cores();
-    const unsigned hw = std::thread::hardware_concurrency();
-    const auto policy = busy < 0.0 ? crackle::WaitPolicy{"OMP_WAIT_POLICY", "passive"}
-                                   : crackle::wait_policy_for(busy, hw > 0 ? static_cast<int>(hw) : 1,
-                                                              crackle::default_threads());
-    if (setenv(policy.variable, policy.value, 1) != 0) return;
-    execv("/proc/self/exe", argv.data());
-}
+// The wait policy for the machine's cores as the program starts, before any thread exists
+// (crackle::ensure_wait_policy re-executes the program once with it set).
+inline void ensure_wait_policy() { crackle::ensure_wait_policy(crackle::default_threads()); }
 
 // Thrown when a run finished its loop but not its job (no elastic window, target missed, ...).
 class RunFailed : public std::runtime_error {

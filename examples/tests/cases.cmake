@@ -89,6 +89,8 @@ crackle_example_test(compression_size_5 transverse_compression EXIT nonzero EXPE
                      ARGS --size-um 5 --out %WORK%/out)
 crackle_example_test(compression_maps_negative transverse_compression EXIT nonzero EXPECT "--maps-at" "-0.01"
                      ARGS --maps-at -0.01 --out %WORK%/out)
+crackle_example_test(compression_thread_use_bad transverse_compression EXIT nonzero EXPECT "--thread-use" "sometimes"
+                     ARGS --thread-use sometimes --out %WORK%/out)
 crackle_example_test(shear_dt_factor_zero transverse_shear EXIT nonzero EXPECT "--dt-factor" "0"
                      ARGS --dt-factor 0 --out %WORK%/out)
 crackle_example_test(shear_fast_inf transverse_shear EXIT nonzero EXPECT "--fast-per-transit" "inf"

@@ -1,6 +1,7 @@
 #pragma once
 // The OpenMP wait policy that keeps a two-thread step fast both on an idle machine and on a
-// busy one (examples/support/run.hpp sets it before any thread exists).
+// busy one (engine/wait_policy_start.hpp sets it before any thread exists;
+// engine/thread_governor.hpp makes up for it going wrong later).
 #include <chrono>
 #include <fstream>
 #include <sstream>
