@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <functional>
+#include <limits>
 
 using namespace crackle;
 
@@ -101,4 +102,16 @@ TEST_CASE("thread governor: the hold doubles while the choice stays, from first_
     drive_for(g, 2, 1.7, machine);  // at 2.5 s: two holds of 0.8 s
     CHECK(g.decisions() == 6);
     CHECK(g.chosen() == 2);
+}
+
+TEST_CASE("thread governor: bad settings are refused by name") {
+    const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+    CHECK_THROWS_WITH_AS(ThreadGovernor({.window_s = nan}), doctest::Contains("window_s"), InvalidArgument);
+    CHECK_THROWS_WITH_AS(ThreadGovernor({.window_s = -1.0}), doctest::Contains("window_s"), InvalidArgument);
+    CHECK_THROWS_WITH_AS(ThreadGovernor({.window_steps = 0}), doctest::Contains("window_steps"), InvalidArgument);
+    CHECK_THROWS_WITH_AS(ThreadGovernor({.first_hold_s = inf}), doctest::Contains("first_hold_s"), InvalidArgument);
+    CHECK_THROWS_WITH_AS(ThreadGovernor({.hold_s = nan}), doctest::Contains("hold_s"), InvalidArgument);
+    CHECK_THROWS_WITH_AS(ThreadGovernor({.slowdown = 0.5}), doctest::Contains("slowdown"), InvalidArgument);
+    CHECK_THROWS_WITH_AS(ThreadGovernor({.prefer_fewer = nan}), doctest::Contains("prefer_fewer"), InvalidArgument);
+    CHECK_NOTHROW(ThreadGovernor({.window_s = 0.0, .window_steps = 1, .first_hold_s = 0.0, .hold_s = 0.0}));
 }

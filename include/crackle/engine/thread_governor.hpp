@@ -12,7 +12,10 @@
 // `first_hold_s` and doubles up to `hold_s` while the choice stays the same (so a choice
 // spoilt by a moment's noise is not kept for long), and at once when the chosen count's steps
 // get much slower than when it was chosen.
+#include "crackle/core/error.hpp"
+
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -40,7 +43,15 @@ struct ThreadGovernorSettings {
 
 class ThreadGovernor {
 public:
-    explicit ThreadGovernor(ThreadGovernorSettings s = {}) : settings_(s) {}
+    explicit ThreadGovernor(ThreadGovernorSettings s = {}) : settings_(s) {
+        require_non_negative("thread governor window_s", s.window_s);
+        if (s.window_steps < 1) throw_invalid("thread governor window_steps", static_cast<double>(s.window_steps), "must be >= 1");
+        require_non_negative("thread governor first_hold_s", s.first_hold_s);
+        require_non_negative("thread governor hold_s", s.hold_s);
+        if (!(s.slowdown >= 1.0) || !std::isfinite(s.slowdown)) throw_invalid("thread governor slowdown", s.slowdown, "must be a finite number >= 1");
+        if (!(s.prefer_fewer >= 1.0) || !std::isfinite(s.prefer_fewer))
+            throw_invalid("thread governor prefer_fewer", s.prefer_fewer, "must be a finite number >= 1");
+    }
 
     // The count to use for the next step, out of `max_threads`.
     int threads_for_next_step(int max_threads) {
