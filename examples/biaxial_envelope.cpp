@@ -67,7 +67,7 @@ int run_case(std::vector<std::string> args) {
     Settings s;
     EnvelopeCase c;
     std::string path, out, drive = "automatic";
-    int threads = examples::default_threads();
+    int threads = crackle::default_threads();
     std::int64_t every = 0;
     add_settings(app, s);
     app.add_option("--checkpoint-every", every);
@@ -112,6 +112,7 @@ int run_case(std::vector<std::string> args) {
         if (r.result.resumed_from_step >= 0) fmt::print("{}: resumed from step {}\n", c.id, r.result.resumed_from_step);
         auto js = envelope_case_summary(r);
         js.set("resumed_from_step", r.result.resumed_from_step);
+        examples::set_thread_summary(js, threads);
         examples::set_materials_summary(js, spec, *rve);
         js.write(std::filesystem::path(out) / "summary.json");
         fmt::print("{}: sigma22 {:.2f} MPa, tau23 {:.2f} MPa, {} steps, {:.1f} s\n", c.id, r.point.sigma22 * 1e-6,

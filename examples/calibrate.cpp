@@ -155,8 +155,8 @@ int main(int argc, char** argv) {
                    r.all_quasi_static ? "yes" : "NO", r.wall_seconds);
 
         // The protocol's summary, with the verdict: a calibration that missed a target fails.
-        examples::conclude(run, protocol::summary_json(r).set("seed", c.seed).set("size_um", size_um),
-                           protocol::calibration_problems(r, o));
+        auto summary = protocol::summary_json(r).set("seed", c.seed).set("size_um", size_um);
+        examples::conclude(run, examples::set_thread_summary(summary, c.threads), protocol::calibration_problems(r, o));
         fmt::print("G: direct shear {:.4g} GPa, probe C66 {:.4g} GPa, E/(2(1+nu)) {:.4g} GPa; platen E {:.4g} GPa, nu {:.4f}; "
                    "wall stress {:.3g} -> {:.3g} MPa before bonding\n", r.G * 1e-9, r.G_probe * 1e-9, r.G_isotropic * 1e-9,
                    r.platen.youngs_modulus * 1e-9, r.platen.poisson_ratio, r.installed.before * 1e-6, r.installed.after * 1e-6);

@@ -99,7 +99,8 @@ int main(int argc, char** argv) {
         s.set("E_analytic_Pa", ref.youngs_modulus).set("nu_analytic", ref.poisson_ratio).set("E_error", e_err);
         s.set("nu_error", nu_err).set("E_effective_width_Pa", e_eff).set("nx", nx).set("ny", ny).set("radius_m", radius);
         s.set("kn_N_m", kn).set("ks_N_m", ks).set("density_kg_m3", density).set("dt_fraction", dt_fraction);
-        s.set("interior_margin", margin).set("threads", c.threads);
+        s.set("interior_margin", margin);
+        examples::set_thread_summary(s, c.threads);
         std::vector<double> ea, sg, line_x{0.0, r.final_axial_strain}, line_y;
         std::vector<double> win_x{r.window_strain_lo, r.window_strain_hi}, win_y;
         for (const auto& rec : r.records) ea.push_back(rec.axial_strain), sg.push_back(rec.stress * 1e-6);

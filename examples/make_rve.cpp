@@ -121,7 +121,8 @@ int main(int argc, char** argv) {
         js.set("interface_strength_Pa", spec.materials.interface.tensile_strength);
         js.set("wall_stress_before_Pa", rve.bonding.installed.before).set("wall_stress_after_Pa", rve.bonding.installed.after);
         js.set("install_radius_factor", rve.bonding.installed.radius_factor).set("walls_released", release_walls ? 1 : 0);
-        js.set("seed", c.seed).set("threads", c.threads).set("wall_s", wall_s);
+        js.set("seed", c.seed).set("wall_s", wall_s);
+        examples::set_thread_summary(js, c.threads);
         run.finish(std::move(js));
         fmt::print("wrote {}\n", run.dir().string());
     });

@@ -107,7 +107,8 @@ int main(int argc, char** argv) {
         js.set("unbonded", br.unbonded).set("unbalanced_force_ratio", br.unbalanced_force_ratio);
         js.set("bond_presettle_steps", br.presettle_steps).set("bond_relax_steps", br.relax_steps);
         js.set("time_step_s", model.dt()).set("pack_s", pack_s).set("bond_s", bond_s).set("wall_s", seconds_since(t0));
-        js.set("seed", c.seed).set("size_um", size_um).set("box_m", packing.width).set("threads", c.threads);
+        js.set("seed", c.seed).set("size_um", size_um).set("box_m", packing.width);
+        examples::set_thread_summary(js, c.threads);
         run.finish(std::move(js));
         fmt::print("wrote {}\n", run.dir().string());
     });

@@ -32,7 +32,7 @@ int run_case(std::vector<std::string> args) {
     CLI::App app{"one RVE of the size study", "rve_study"};
     double size_um = 0.0, vf = 0.6, interface_modulus = 0.0;
     std::uint64_t seed = 1;
-    int threads = examples::default_threads();  // the sweep sets OMP_NUM_THREADS per case
+    int threads = crackle::default_threads();  // the sweep sets OMP_NUM_THREADS per case
     std::string parameters, out;
     app.add_option("--size-um", size_um)->required(), app.add_option("--seed", seed)->required();
     app.add_option("--vf", vf), app.add_option("--interface-modulus", interface_modulus);

@@ -134,10 +134,16 @@ TEST_CASE("api: default_threads follows OMP_NUM_THREADS, else the hardware") {
     const std::string saved = old ? old : "";
     setenv("OMP_NUM_THREADS", "3", 1);
     CHECK(default_threads() == 3);
-    setenv("OMP_NUM_THREADS", "garbage", 1);
-    CHECK(default_threads() >= 1);
+    setenv("OMP_NUM_THREADS", "4,2", 1);  // nested levels: the outer one
+    CHECK(default_threads() == 4);
     unsetenv("OMP_NUM_THREADS");
-    CHECK(default_threads() >= 1);
+    const int hardware = default_threads();
+    CHECK(hardware >= 1);
+    for (const char* bad : {"garbage", "2x", "0", "-3", "", "99999"}) {
+        CAPTURE(bad);
+        setenv("OMP_NUM_THREADS", bad, 1);
+        CHECK(default_threads() == hardware);  // not a count: as if unset
+    }
     if (old) setenv("OMP_NUM_THREADS", saved.c_str(), 1);
     test::BondModel<> m{law::ParallelBond(material())};
     CHECK(m.threads() == 1);  // a Model keeps one thread unless told

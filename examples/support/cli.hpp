@@ -7,6 +7,8 @@
 // 0.000000; these say what is wrong in plain terms: "--velocity: value -1 is not a finite
 // number > 0".
 #include "crackle/engine/thread_governor.hpp"
+#include "crackle/engine/threads.hpp"
+#include "crackle/io/json.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -55,23 +57,19 @@ inline CLI::Validator unsigned_integer() {
         "UINT");
 }
 
-// Threads when --threads is not given: OMP_NUM_THREADS if it is a whole number >= 1, else all cores.
-inline int default_threads() {
-    if (const char* env = std::getenv("OMP_NUM_THREADS")) {
-        int n = 0;
-        const std::string_view v(env);
-        const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
-        if (ec == std::errc() && n >= 1 && (end == v.data() + v.size() || *end == ',')) return n;
-    }
-    return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
-
 struct CommonOptions {
     std::string out;
-    int threads = default_threads();
+    int threads = crackle::default_threads();  // OMP_NUM_THREADS, else all cores
     std::uint64_t seed = 1;
     bool quiet = false;
 };
+
+// How the run used threads, for its summary: the count it was given and whether each step ran on
+// all of them (fixed) or on as many as timed fastest (--thread-use).
+inline crackle::io::JsonSummary& set_thread_summary(crackle::io::JsonSummary& js, int threads) {
+    return js.set("threads", threads)
+        .set("thread_use", crackle::default_thread_use() == crackle::ThreadUse::fixed ? "fixed" : "fastest");
+}
 
 // --out, --threads, --quiet and (with_seed) --seed, the same in every example.
 inline void add_common_options(CLI::App& app, CommonOptions& o, bool with_seed = true) {

@@ -1,8 +1,10 @@
 #pragma once
 // How many threads a run uses by default, and the OpenMP wait policy that keeps a
 // two-thread step fast on a busy machine.
+#include <algorithm>
+#include <charconv>
 #include <cstdlib>
-#include <string>
+#include <string_view>
 #include <thread>
 
 #ifdef _OPENMP
@@ -11,15 +13,16 @@
 
 namespace crackle {
 
-// OMP_NUM_THREADS (its first entry) if set and valid, else the hardware's cores; at least 1.
+// OMP_NUM_THREADS if it is a whole number >= 1 (alone or the first of a list, "4,2"), else the
+// hardware's cores; at least 1. "2x" or "0" count as unset, not as 2 or 0.
 inline int default_threads() {
     if (const char* env = std::getenv("OMP_NUM_THREADS")) {
-        char* end = nullptr;
-        const long n = std::strtol(env, &end, 10);
-        if (end != env && n >= 1 && n <= 4096) return static_cast<int>(n);
+        int n = 0;
+        const std::string_view v(env);
+        const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), n);
+        if (ec == std::errc() && n >= 1 && n <= 4096 && (end == v.data() + v.size() || *end == ',')) return n;
     }
-    const unsigned hw = std::thread::hardware_concurrency();
-    return hw > 0 ? static_cast<int>(hw) : 1;
+    return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
 }  // namespace crackle
