@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
             model.set_threads(threads);
             const auto r = experiment::run_transverse_test(model, t);
             std::printf("%s,%g,%llu,%zu,%g,%g,%lld,%.1f,%.2f,%.5f,%.5f,%.3f,%.3g,%d,%.3g,%.1f,%zu,%d,%g,%.5f,%d,%d,%g,%lld,%lld,%lld,%.2f,%g\n", kind.c_str(), size_um,
-                        static_cast<unsigned long long>(seed), r.particles, t.loading_rate(), t.dt_factor,
+                        static_cast<unsigned long long>(seed), r.particles, t.loading_rate(), t.time_step_factor(),
                         static_cast<long long>(r.steps), r.wall_seconds, r.curve.strength * 1e-6, r.curve.strain_at_peak,
                         r.curve.failure_strain, r.curve.modulus * 1e-9, r.dt, r.density_scaled ? 1 : 0,
                         r.max_mass_factor, r.band_at_peak.inclination_deg, r.release_events, r.complete ? 1 : 0,

@@ -7,8 +7,8 @@
 //   transverse_compression --size-um 63 --seed 1 --out out/compression1
 //   transverse_compression --size-um 25 --maps-at 0.005 --maps-at 0.01 --out out/c25
 //
-// Rate: the default adapts to the state (fast while elastic, --strain-per-transit from the
-// first damage on; docs/rve_experiments.md has the convergence table behind the defaults).
+// Loading: 1.11e-5 strain per wave transit at 0.8 x the critical step on true masses by default,
+// within 2 % of 3x slower at half the step at 30 and 63 um (docs/rve_experiments.md, session 14).
 #include "support/transverse.hpp"
 
 int main(int argc, char** argv) {

@@ -20,6 +20,9 @@ foreach(src IN LISTS CRACKLE_TEST_SOURCES)
   # rehearsal; docs/reliability.md, "OpenMP wait policy").
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CRACKLE_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out;OMP_WAIT_POLICY=passive")
 endforeach()
+# The 3-minute convergence check starts first, so that ctest -j runs the rest beside it (a fresh
+# build has no timings for ctest to order by).
+set_tests_properties(test_rve_convergence PROPERTIES COST 10000)
 
 # Sweep runner: a fake case program, a driver that sweeps over itself, and with MPI the
 # same sweep under mpirun compared byte for byte with the local pool.

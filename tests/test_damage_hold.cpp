@@ -1,6 +1,7 @@
 // The damage hold (experiment/damage_hold.hpp) on a small RVE in transverse compression: the
 // platens stand still from a break until the RVE is calm and move at the set speed otherwise.
-// RVEs as in test_rve_transverse: 15 um, V_f 0.4, porosity 0.17, shipped materials, sigma_0 1 MPa.
+// RVEs as in test_rve_transverse (tests/rve_fixture.hpp).
+#include "rve_fixture.hpp"
 #include "crackle/experiment/transverse_test.hpp"
 #include "crackle/specimen/rve.hpp"
 
@@ -15,16 +16,7 @@ using Test = experiment::TransverseTest<RveModel>;
 
 namespace {
 
-RveSpec small() {
-    RveSpec s;
-    s.box = 15e-6;
-    s.volume_fraction = 0.4;
-    s.seed = 1;
-    s.packing.porosity = 0.17;
-    s.materials = shipped_rve_materials();
-    s.bonding.installed.target = 1e6;
-    return s;
-}
+RveSpec small() { return test::small_loaded_rve_spec(1); }
 
 const Rve& rve() {
     static const Rve r = make_rve(small());

@@ -1,10 +1,8 @@
 // Transverse compression and shear of small RVEs to failure (experiment/transverse_test.hpp):
 // pinned strength and modulus of a seeded RVE, a linear curve when nothing can break, the
 // matrix shear modulus from a fibre-free RVE, damage counts that never decrease, bad input.
-// RVEs are 15 um at V_f 0.4 (two or three fibres, ~850 particles) so that each run takes seconds;
-// the packing porosity is 0.17 (docs/rve_experiments.md: at 0.16 the locked-in packing stress
-// breaks interfaces when the walls go). Materials as the examples build them: the shipped
-// calibration (data/parameters) with sigma_0 = 1 MPa installed before bonding.
+// RVEs are tests/rve_fixture.hpp's: 15 um at V_f 0.4, shipped materials, sigma_0 1 MPa.
+#include "rve_fixture.hpp"
 #include "test_out.hpp"
 #include "crackle/experiment/transverse_test.hpp"
 #include "crackle/specimen/rve.hpp"
@@ -25,16 +23,7 @@ using Test = experiment::TransverseTest<RveModel>;
 
 namespace {
 
-RveSpec small(std::uint64_t seed = 1) {
-    RveSpec s;
-    s.box = 15e-6;
-    s.volume_fraction = 0.4;
-    s.seed = seed;
-    s.packing.porosity = 0.17;
-    s.materials = shipped_rve_materials();
-    s.bonding.installed.target = 1e6;
-    return s;
-}
+RveSpec small(std::uint64_t seed = 1) { return test::small_loaded_rve_spec(seed); }
 
 // A fast, not converged rate: these tests pin behaviour, not the quasi-static strength.
 Test fast(experiment::TransverseKind kind) {
@@ -80,6 +69,25 @@ TEST_CASE("rve compression: a seeded RVE fails with the strength and modulus it 
     // E of an RVE lies between the matrix's and the fibre's effective moduli (4 and 70 GPa).
     CHECK(r.curve.modulus > 4e9);
     CHECK(r.curve.modulus < 70e9);
+}
+
+// The defaults are the converged settings (docs/rve_experiments.md, session 14): compression on
+// true masses at 0.8 x critical, shear at the critical step with the limiting masses scaled.
+TEST_CASE("rve transverse: a test left at its defaults steps as its kind converges") {
+    for (const auto kind : {experiment::TransverseKind::compression, experiment::TransverseKind::shear}) {
+        CAPTURE(experiment::to_string(kind));
+        auto rve = make_rve(small(1));
+        Test t;
+        t.kind = kind;
+        t.max_strain = 1e-4;  // a few thousand steps: the step is set before the load starts
+        t.arm_strain = 5e-5;
+        const auto r = experiment::run_transverse_test(rve.model, t);
+        const bool comp = kind == experiment::TransverseKind::compression;
+        CHECK(r.dt == doctest::Approx((comp ? 0.8 : 1.0) * r.critical_dt).epsilon(1e-12));
+        if (comp) CHECK(r.max_mass_factor == 1.0);
+        else CHECK(r.max_mass_factor > 1.0);
+        CHECK_FALSE(r.complete);  // stopped at max_strain, not failed
+    }
 }
 
 TEST_CASE("rve compression: damage counts never decrease along the run") {
@@ -347,14 +355,21 @@ TEST_CASE("rve test: bad settings are refused, naming the setting and the value"
     CHECK(message(bad).find("-1e-05") != std::string::npos);
     // 0 (the default) is each kind's converged rate; a set rate is used as given.
     Test d;
-    CHECK(d.loading_rate() == 3.33e-5);
+    CHECK(d.loading_rate() == 1.11e-5);
+    CHECK(d.time_step_factor() == 0.8);
     d.kind = experiment::TransverseKind::shear;
     CHECK(d.loading_rate() == 1.11e-5);
+    CHECK(d.time_step_factor() == 1.0);
     d.strain_per_transit = 2e-4;
+    d.dt_factor = 2.0;
     CHECK(d.loading_rate() == 2e-4);
+    CHECK(d.time_step_factor() == 2.0);
     bad = t;
     bad.dt_factor = -1.0;
     CHECK(message(bad).find("dt_factor") != std::string::npos);
+    bad.dt_factor = std::nan("");
+    CHECK(message(bad).find("dt_factor") != std::string::npos);
+    CHECK(message(bad).find("nan") != std::string::npos);
     bad = t;
     bad.maps_at = {0.01, std::numeric_limits<double>::infinity() * 0.0};
     CHECK(message(bad).find("maps_at") != std::string::npos);

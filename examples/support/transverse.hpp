@@ -50,13 +50,14 @@ inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
         ->check(number_in(0.1, 0.3))->capture_default_str();
     app.add_option("--strain-per-transit", t.strain_per_transit,
                    "loading rate (once damage starts, with --fast-per-transit): strain per wave transit; 0: the test's "
-                   "converged default, 3.33e-5 compression, 1.11e-5 shear (docs/rve_experiments.md)")
+                   "converged default, 1.11e-5 for both (docs/rve_experiments.md)")
         ->check(number_in(0.0, 1e-2))->capture_default_str();
     app.add_option("--fast-per-transit", t.adaptive.fast_per_transit,
                    "rate while the response is elastic (no damage yet); 0: constant rate")
         ->check(number_in(0.0, 1e-2))->capture_default_str();
-    app.add_option("--dt-factor", t.dt_factor, "time step / critical (density scaling above 0.8)")
-        ->check(number_in(1e-3, 10.0))->capture_default_str();
+    app.add_option("--dt-factor", t.dt_factor, "time step / critical (density scaling above 0.8); default: the test's "
+                   "converged one, 0.8 compression (true masses), 1 shear")
+        ->check(number_in(1e-3, 10.0));
     app.add_option("--damping", t.damping, "local damping alpha")->check(number_in(0.0, 1.0))->capture_default_str();
     app.add_flag("--hold", t.hold.enabled, "stop the boundary at each broken pair until the RVE is calm (experiment/damage_hold.hpp)");
     app.add_option("--calm-transits", t.hold.calm_transits, "with --hold: wave transits without a break before moving on")
@@ -182,14 +183,14 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     js.set("matrix_tensile_cracks", r.at_end[DamageType::matrix_crack_tension]);
     js.set("matrix_shear_cracks", r.at_end[DamageType::matrix_crack_shear]).set("fibre_breaks", r.at_end.fibre_breaks());
     js.set("particles", r.particles).set("fibres", rve.counts.fibres).set("steps", r.steps).set("dt_s", r.dt);
-    js.set("dt_factor", t.dt_factor).set("strain_per_transit", t.loading_rate());
+    js.set("dt_factor", t.time_step_factor()).set("strain_per_transit", t.loading_rate());
     js.set("fast_per_transit", t.adaptive.fast_per_transit).set("rate_switch_strain", r.rate_switch.strain);
     js.set("hold", t.hold.enabled).set("calm_transits", t.hold.calm_transits).set("holds", r.hold.holds);
     js.set("held_steps", r.hold.held_steps).set("forced_resumes", r.hold.forced_resumes);
     js.set("damping", t.damping).set("max_mass_factor", r.max_mass_factor).set("quasi_static", r.quasi_static);
     js.set("release_events", r.release_events).set("size_um", o.size_um).set("vf", o.vf).set("seed", o.common.seed);
-    js.set("porosity", o.porosity).set("threads", o.common.threads).set("wall_s", r.wall_seconds);
-    js.set("thread_use", crackle::default_thread_use() == crackle::ThreadUse::fixed ? "fixed" : "fastest");
+    js.set("porosity", o.porosity).set("wall_s", r.wall_seconds);
+    set_thread_summary(js, o.common.threads);
     js.set("resumed_from_step", r.resumed_from_step);
     set_materials_summary(js, spec, rve);
     std::vector<std::string> problems;

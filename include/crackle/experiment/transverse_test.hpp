@@ -61,14 +61,15 @@ namespace crackle::experiment {
 enum class TransverseKind : std::uint8_t { compression, shear };
 constexpr const char* to_string(TransverseKind k) { return k == TransverseKind::compression ? "compression" : "shear"; }
 
-// The loading rate each kind converges at, with dt_factor 1 (docs/rve_experiments.md, "Session
-// 7"): compression 3.33e-5 per transit (30 um: 1.2 % above 3x slower at half the step; the
-// envelope's 63 um C3: 0.3 % above 3x slower); shear needs 1.11e-5 (30 um RVE #1, strength
-// watched at every step: 3.33e-5 reads 3.1 % above 3x slower, 1.11e-5 1.1 % below 3x slower;
-// the envelope's 63 um C2 on records: 7 % and 1 %; the step moves it 0.1 %).
-constexpr double default_strain_per_transit(TransverseKind k) {
-    return k == TransverseKind::shear ? 1.11e-5 : 3.33e-5;
-}
+// The loading each kind converges at (docs/rve_experiments.md, sessions 7 and 14).
+// Compression: 1.11e-5 per transit on true masses (dt 0.8 x critical, the largest step without
+// density scaling). At 63 um the scaled masses of dt 1 read high as the rate falls (RVE #1: 88.81
+// against 85.12 MPa at 1.11e-5) and the old 3.33e-5 at dt 1 read 4.8 % (RVE #1) and 8.1 % (RVE #2)
+// above 1.11e-5 on true masses; 30 um RVE #1 reads 0.58 % above 3x slower at half the step.
+// Shear: 1.11e-5 at dt 1 (30 um RVE #1, strength watched at every step: 1.1 % below 3x slower;
+// the step moves it 0.1 %; the envelope's 63 um C2 on records: 1 %).
+constexpr double default_strain_per_transit(TransverseKind) { return 1.11e-5; }
+constexpr double default_dt_factor(TransverseKind k) { return k == TransverseKind::shear ? 1.0 : 0.8; }
 
 template <class M>
 struct TransverseTest {
@@ -78,7 +79,8 @@ struct TransverseTest {
     double loading_rate() const { return strain_per_transit > 0.0 ? strain_per_transit : default_strain_per_transit(kind); }
     AdaptiveRate adaptive{};           // fast while elastic (experiment/rate_control.hpp); off by default
     DamageHoldOptions hold{};          // stop the boundary while pairs break (experiment/damage_hold.hpp)
-    double dt_factor = 1.0;            // dt = dt_factor x critical (density scaling above 0.8; at 2 the masses x6.25 load it faster)
+    double dt_factor = 0.0;            // dt = dt_factor x critical (density scaling above 0.8); 0: default_dt_factor(kind)
+    double time_step_factor() const { return dt_factor > 0.0 ? dt_factor : default_dt_factor(kind); }
     double damping = 0.7;              // local damping alpha
     double wave_modulus = 16e9;        // Pa, E_ref of the wave speed (about the lamina's E2)
     double final_drop = 0.2;           // final failure: this far below the peak
@@ -141,7 +143,7 @@ struct TransverseResult {
 namespace detail {
 inline void validate(const auto& o) {
     require_non_negative("strain_per_transit (0: the kind's default)", o.strain_per_transit);
-    require_in_range("dt_factor", o.dt_factor, 1e-3, 10.0);
+    if (o.dt_factor != 0.0) require_in_range("dt_factor (0: the kind's default)", o.dt_factor, 1e-3, 10.0);
     require_in_range("damping", o.damping, 0.0, 1.0);
     require_positive("wave_modulus (Pa)", o.wave_modulus);
     require_positive("release_per_transit", o.release_per_transit);
@@ -244,7 +246,7 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
                      : CurveColumns{"edge_shear_strain", "edge_shear_stress_Pa", "edge_shear_strain"};
 
     const double crit = model.critical_time_step().dt;
-    model.set_time_step(opt.dt_factor * crit, {0.8, true});
+    model.set_time_step(opt.time_step_factor() * crit, {0.8, true});
     r.critical_dt = crit;
 
     DamageColumns<M> damage(model);
