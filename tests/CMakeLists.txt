@@ -100,10 +100,11 @@ add_test(NAME package_add_subdirectory
 set_tests_properties(package_add_subdirectory PROPERTIES LABELS package TIMEOUT 300)
 
 # Run time against error of the RVE loading settings (bench/rve_pareto.py, measured runs in
-# bench/data/rve_pareto/): the shear default is on the Pareto front of its three errors, the
-# compression default on the strength-error front; on the front of all three errors it is not
-# (its failure strain is 6.4 % off at 30 um, docs/benchmarks.md), recorded as a test that must
-# fail until the defaults move.
+# bench/data/rve_pareto/): the shear default is on the Pareto front of its three errors; the
+# compression default (1.11e-5 on true masses, session 14) is on the 63 um front of all three and
+# on the 30 um strength front, but off the 30 um front of all three: there 1.11e-5 at dt 1 with
+# density scaling reads the same in 20 % fewer steps (scaling reads 2.5-4.3 % high at 63 um only),
+# recorded as a test that must fail (exit 3) until the data or the defaults change.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   set(pareto ${PROJECT_SOURCE_DIR}/bench/rve_pareto.py)
@@ -112,12 +113,17 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/shear_30um.csv --default "1.11e-5 dt 1"
                    --require-default-on-front --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_shear.md)
   add_test(NAME rve_pareto_compression_strength_default_on_front
-           COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_30um.csv --default "3.33e-5 dt 1"
-                   --reference "1.11e-5 dt 0.5" --errors strength --require-default-on-front
+           COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_30um_s14.csv --default "1.11e-5 dt 0.8"
+                   --reference "3.7e-6 dt 0.4" --errors strength --require-default-on-front
                    --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_strength.md)
   # Exit 3 (off the front), not any failure: a crash of the script must not pass.
   add_test(NAME rve_pareto_compression_all_errors_default_off_front
-           COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '3.33e-5 dt 1' --reference '1.11e-5 dt 0.5' --require-default-on-front --md \"$3\"; test $? -eq 3"
-                   ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_30um.csv
+           COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '1.11e-5 dt 0.8' --reference '3.7e-6 dt 0.4' --require-default-on-front --md \"$3\"; test $? -eq 3"
+                   ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_30um_s14.csv
                    ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression.md)
+  # 63 um RVE #1: the reference is 6.67e-6 at dt 0.5 until 3.7e-6 at dt 0.4 (3x slower, half the step) is in.
+  add_test(NAME rve_pareto_compression_63um_default_on_front
+           COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv --default "1.11e-5 dt 0.8"
+                   --reference "6.67e-6 dt 0.5" --require-default-on-front
+                   --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_63um.md)
 endif()
