@@ -64,8 +64,8 @@ constexpr const char* to_string(TransverseKind k) { return k == TransverseKind::
 // The loading each kind converges at (docs/rve_experiments.md, sessions 7 and 14).
 // Compression: 1.11e-5 per transit on true masses (dt 0.8 x critical, the largest step without
 // density scaling). At 63 um the scaled masses of dt 1 read high as the rate falls (RVE #1: 88.81
-// against 85.12 MPa at 1.11e-5) and the old 3.33e-5 at dt 1 read 3.9-8.1 % above 1.11e-5 on true
-// masses (RVEs #1-#3); 30 um RVE #1 reads 0.58 % above 3x slower at half the step.
+// against 85.12 MPa at 1.11e-5) and the old 3.33e-5 at dt 1 read 2.1-8.1 % above 1.11e-5 on true
+// masses (RVEs #1-#4); 30 um RVE #1 reads 0.58 % above 3x slower at half the step.
 // Shear: 1.11e-5 at dt 1 (30 um RVE #1, strength watched at every step: 1.1 % below 3x slower;
 // the step moves it 0.1 %; 63 um RVE #1 reads 7.63 MPa with scaled masses and 7.626 on true ones).
 constexpr double default_strain_per_transit(TransverseKind) { return 1.11e-5; }
