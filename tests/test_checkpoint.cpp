@@ -19,6 +19,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <vector>
 
 using namespace crackle;
 namespace fs = std::filesystem;
@@ -183,16 +184,18 @@ TEST_CASE("checkpoint: damaged, foreign and mismatched checkpoints are refused")
     protocol::LoadTestOptions o;
     o.checkpoint.file = dir / "good.bin";
     o.checkpoint.stop_flag = &flag;
+    o.settings = {{"strain_per_transit", 3.33e-5}, {"dt_factor", 1.0}};
     o.on_progress = [&](const protocol::LoadProgress& p) {
         if (p.step >= 50) flag = 1;
     };
     s.run(o);
     const auto good = dir / "good.bin";
     const auto size = fs::file_size(good);
-    auto resume = [&](const fs::path& p, int ny = 12) {
+    auto resume = [&](const fs::path& p, int ny = 12, std::vector<protocol::RunSetting> settings = {}) {
         Scene t(ny);
         protocol::LoadTestOptions oc;
         oc.checkpoint.resume_from = p;
+        oc.settings = settings.empty() ? o.settings : settings;
         t.run(oc);
     };
     auto copy = [&](const char* name) {
@@ -222,6 +225,18 @@ TEST_CASE("checkpoint: damaged, foreign and mismatched checkpoints are refused")
         io::write_file_atomically(p, "step,time\n1,2\n");
         CHECK_THROWS_WITH_AS(resume(p), doctest::Contains("not a crackle checkpoint"), io::CheckpointError);
         CHECK_THROWS_WITH_AS(resume(dir / "missing.bin"), doctest::Contains("no such file"), io::CheckpointError);
+    }
+    SUBCASE("other run settings: a build whose defaults moved cannot continue an old run at the new rate") {
+        CHECK_THROWS_WITH_AS(resume(good, 12, {{"strain_per_transit", 1.11e-5}, {"dt_factor", 1.0}}),
+                             doctest::Contains("strain_per_transit was 3.33e-05 when the run started and is 1.11e-05 now"),
+                             io::CheckpointError);
+        CHECK_THROWS_WITH_AS(resume(good, 12, {{"strain_per_transit", 3.33e-5}, {"dt_factor", 0.8}}),
+                             doctest::Contains("dt_factor was 1 when"), io::CheckpointError);
+        CHECK_THROWS_WITH_AS(resume(good, 12, {{"strain_per_transit", 3.33e-5}}),
+                             doctest::Contains("setting dt_factor = 1, which this run does not have"), io::CheckpointError);
+        CHECK_THROWS_WITH_AS(resume(good, 12, {{"strain_per_transit", 3.33e-5}, {"dt_factor", 1.0}, {"damping", 0.7}}),
+                             doctest::Contains("setting damping = 0.7 is not in it"), io::CheckpointError);
+        CHECK_NOTHROW(resume(good));  // the same settings: it continues
     }
     SUBCASE("another scene") {
         CHECK_THROWS_WITH_AS(resume(good, 14), doctest::Contains("particles, this model"), InvalidArgument);

@@ -21,8 +21,10 @@
 #include <csignal>
 #include <cstdint>
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace examples {
@@ -85,6 +87,16 @@ inline std::vector<std::string> arguments_to_parse(int argc, char** argv, const 
     for (const char* extra : {"--out", dir.c_str(), "--resume", dir.c_str()}) r.emplace_back(extra);
     detail::original_arguments() = r;
     return r;
+}
+
+// Adds the values that options left at their defaults resolved to (as `flag value`, exactly)
+// to the arguments kept for --resume. Call it before checkpoint_options: a later build whose
+// defaults moved then continues the run as it started, where the checkpoint's own record of
+// the settings would refuse it.
+inline void keep_resolved_defaults(const CLI::App& app, std::initializer_list<std::pair<const char*, double>> values) {
+    auto& kept = detail::original_arguments();
+    for (const auto& [flag, value] : values)
+        if (app.count(flag) == 0) kept.push_back(flag), kept.push_back(fmt::format("{}", value));
 }
 
 // A fresh run folder, or with --resume the folder being continued (its files stay).

@@ -97,6 +97,7 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     spec.packing.threads = spec.bonding.threads = o.common.threads;
     apply_materials(o.materials, spec);  // before the run folder: a bad --parameters leaves no folder behind
     auto run = open_run_folder(o.common.out, app.get_name(), o.checkpoint);
+    keep_resolved_defaults(app, {{"--strain-per-transit", t.loading_rate()}, {"--dt-factor", t.time_step_factor()}});
     t.checkpoint = checkpoint_options(o.checkpoint, run);
     if (!o.checkpoint.resume.empty() && !std::filesystem::exists(experiment::start_checkpoint(t.checkpoint.resume_from))) {
         fmt::print("{}: no checkpoint there yet (killed while preparing the RVE): the run starts again\n", o.checkpoint.resume);

@@ -135,14 +135,14 @@ add_test(NAME example_transverse_resume
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:transverse_compression> -DWORK=${CRACKLE_WORK}/transverse_resume
                  "-DARGS=--size-um 15 --vf 0.4 --strain-per-transit 2e-4 --fast-per-transit 1e-3 --frame-strain 0.005 --threads 1 --quiet"
                  -DEVERY=1000 -DKILL_WHEN=frames_000003.vtp "-DFILES=curve.csv;damage_counts.csv;frames.pvd"
-                 -DSAME_SUMMARY=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
+                 "-DKEPT=\n--dt-factor\n0.8\n" -DSAME_SUMMARY=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
 set_tests_properties(example_transverse_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
 # Shear: the edges and the normal servo resume (about 5k load steps; killed at 0.4 % strain).
 add_test(NAME example_shear_resume
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:transverse_shear> -DWORK=${CRACKLE_WORK}/shear_resume
                  "-DARGS=--size-um 15 --vf 0.4 --strain-per-transit 2e-4 --frame-strain 0.002 --threads 1 --quiet"
                  -DEVERY=300 -DKILL_WHEN=frames_000002.vtp "-DFILES=curve.csv;damage_counts.csv;frames.pvd"
-                 -DSAME_SUMMARY=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
+                 "-DKEPT=\n--dt-factor\n1\n" -DSAME_SUMMARY=ON -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/resume.cmake)
 set_tests_properties(example_shear_resume PROPERTIES LABELS "examples;checkpoint" TIMEOUT 180)
 # --resume of a folder no checkpointed run wrote, and bad --checkpoint-every, refused by name.
 crackle_example_test(compression_resume_nothing transverse_compression EXIT 1 EXPECT "--resume" "arguments.txt"

@@ -3,7 +3,7 @@
 # SAME_SUMMARY, the same summary.json but for its wall time and resume step); the killed folder
 # is recognised as unfinished until then, and the summary says where it resumed.
 #   cmake -DEXE=... -DWORK=... "-DARGS=..." -DEVERY=<steps> "-DFILES=<file>;..." [-DKILL_WHEN=<file>]
-#         [-DSAME_SUMMARY=ON] -P resume.cmake
+#         [-DSAME_SUMMARY=ON] [-DKEPT=<regex>] -P resume.cmake
 # KILL_WHEN: a file of the run's folder whose appearance triggers the kill (default the
 # first checkpoint), so that the kill comes past what the test wants checkpointed.
 # RERUN=ON: the run is continued by running it again as it was (a sweep's case, which
@@ -37,6 +37,13 @@ execute_process(COMMAND sh -c "${kill}" ${EXE} ${args} --checkpoint-every ${EVER
 if(NOT status MATCHES "exit 137" OR NOT EXISTS ${WORK}/killed/checkpoint.bin
    OR (NOT RERUN AND NOT EXISTS ${WORK}/killed/RUNNING))
   message(FATAL_ERROR "the run was not killed mid-run (${status}): no SIGKILL, checkpoint.bin or RUNNING marker")
+endif()
+# KEPT: what arguments.txt must hold besides the command line (the defaults it resolved to).
+if(KEPT)
+  file(READ ${WORK}/killed/arguments.txt kept)
+  if(NOT kept MATCHES "${KEPT}")
+    message(FATAL_ERROR "arguments.txt does not keep ${KEPT}:\n${kept}")
+  endif()
 endif()
 set(again ${EXE} --resume ${WORK}/killed)
 if(RERUN)

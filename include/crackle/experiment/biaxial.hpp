@@ -241,7 +241,14 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     loadings.push_back(&damage);
     protocol::LoadTestOptions lo{.label = label, .records_per_stage = opt.records, .step_limit = opt.step_limit,
                                  .csv = opt.csv, .on_progress = opt.on_progress,
-                                 .checkpoint = load_checkpoint(opt.checkpoint)};
+                                 .checkpoint = load_checkpoint(opt.checkpoint),
+                                 .settings = {{"strain_per_transit", opt.strain_per_transit},
+                                              {"dt_factor", opt.dt_factor},
+                                              {"boundary_velocity_m_s", r.boundary_velocity},
+                                              {"target_Pa", opt.target},
+                                              {"max_strain", max_strain},
+                                              {"final_drop", opt.final_drop},
+                                              {"damping", opt.damping}}};
     const std::int64_t step0 = model.step_count();
     const std::size_t event0 = model.events().size();
     auto run = protocol::run_load_test(model, lo, loadings, stages);

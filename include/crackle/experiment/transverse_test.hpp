@@ -282,6 +282,12 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
             cb(shown);
         };
     lo.checkpoint = load_checkpoint(opt.checkpoint);
+    lo.settings = {{"strain_per_transit", opt.loading_rate()},
+                   {"dt_factor", opt.time_step_factor()},
+                   {"boundary_velocity_m_s", r.boundary_velocity},
+                   {"max_strain", max_strain},
+                   {"final_drop", opt.final_drop},
+                   {"damping", opt.damping}};
     // The stop rule sees no stress before arm_strain: the reaction spike of the boundary's
     // sudden start would otherwise pass for a peak that the curve then "drops" from.
     auto stop_monitor = monitor;

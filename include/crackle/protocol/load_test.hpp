@@ -99,8 +99,10 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
     } at;
     auto save = [&] {
         io::ByteWriter out;
-        out.tag("load_test/2");  // 2: stage results carry the per-step peak
+        out.tag("load_test/3");  // 2: stage results carry the per-step peak; 3: run settings
         out.put(opt.label);
+        out.put(static_cast<std::uint64_t>(opt.settings.size()));
+        for (const auto& s : opt.settings) out.put(s.name), out.put(s.value);
         out.put(static_cast<std::uint64_t>(stages.size()));
         for (const auto& st : stages) out.put(st.name);
         out.put(step0), out.put(time0), out.put(removals0), out.put(static_cast<std::uint64_t>(stage_index));
@@ -122,8 +124,9 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
             throw io::CheckpointError(
                 fmt::format("{}: {}; resume with the options the run started with", in.source(), what));
         };
-        in.expect_tag("load_test/2");
+        in.expect_tag("load_test/3");
         if (const auto l = in.take<std::string>(); l != opt.label) refuse(fmt::format("written by load test '{}'", l));
+        detail::check_settings(in, opt.settings, refuse);
         if (in.take<std::uint64_t>() != stages.size()) refuse("another number of stages");
         for (const auto& st : stages)
             if (in.take<std::string>() != st.name) refuse(fmt::format("stage '{}' is not where it was", st.name));

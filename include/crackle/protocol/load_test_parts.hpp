@@ -71,6 +71,14 @@ struct LoadProgress {
 };
 using ProgressCallback = std::function<void(const LoadProgress&)>;
 
+// A number that defines a run beyond the model's state (the loading rate, the time step's
+// factor, the stop targets). Each checkpoint keeps them, and a resume whose numbers differ is
+// refused: a build with other defaults must not continue an old run at a new rate.
+struct RunSetting {
+    std::string name;
+    double value = 0.0;
+};
+
 struct LoadTestOptions {
     std::string label = "load_test";
     std::int64_t record_every = 0;        // steps between records; 0: per stage, see StopRule
@@ -79,6 +87,7 @@ struct LoadTestOptions {
     std::filesystem::path csv{};           // written as the run goes; empty: no file
     ProgressCallback on_progress{};
     CheckpointOptions checkpoint{};
+    std::vector<RunSetting> settings{};  // checked on resume, see RunSetting
 };
 
 struct StageResult {

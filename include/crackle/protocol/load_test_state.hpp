@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <cstdint>
 #include <filesystem>
@@ -59,6 +61,26 @@ void get_records(In& in, RecordTable& t) {
         for (std::size_t k = 0; k < values.size(); ++k) row.add(names[k], values[k]);
         t.append(std::move(row));
     }
+}
+// The run settings a checkpoint was written with against the ones of the run resuming it:
+// the same names in the same order and the same values, bit for bit (both are computed the
+// same way from the same options), or `refuse` is called with what differs.
+template <class In, class Settings, class Refuse>
+void check_settings(In& in, const Settings& now, const Refuse& refuse) {
+    const auto n = in.template take<std::uint64_t>();
+    std::vector<std::string> names;
+    for (std::uint64_t k = 0; k < n; ++k) {
+        const auto name = in.template take<std::string>();
+        const auto value = in.template take<double>();
+        names.push_back(name);
+        const auto it = std::find_if(now.begin(), now.end(), [&](const auto& s) { return s.name == name; });
+        if (it == now.end()) refuse(fmt::format("it was written with setting {} = {}, which this run does not have", name, value));
+        else if (!(it->value == value) && !(std::isnan(it->value) && std::isnan(value)))
+            refuse(fmt::format("{} was {} when the run started and is {} now", name, value, it->value));
+    }
+    for (const auto& s : now)
+        if (std::find(names.begin(), names.end(), s.name) == names.end())
+            refuse(fmt::format("setting {} = {} is not in it (written by an older build?)", s.name, s.value));
 }
 }  // namespace detail
 }  // namespace crackle::protocol
