@@ -26,7 +26,7 @@
 #include "crackle/engine/rebuild_trigger.hpp"
 #include "crackle/engine/scene_checks.hpp"
 #include "crackle/engine/step_region.hpp"
-#include "crackle/engine/thread_governor.hpp"
+#include "crackle/engine/step_threads.hpp"
 #include "crackle/engine/threads.hpp"
 #include "crackle/engine/time_step_control.hpp"
 #include "crackle/events.hpp"
@@ -38,7 +38,6 @@
 #include "crackle/storage/concepts.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -146,17 +145,11 @@ public:
     // One thread unless told; crackle::default_threads() gives the machine's count. With
     // ThreadUse::fastest (the default where crackle::default_thread_use() says so) steps use
     // as many of them as time fastest now (engine/thread_governor.hpp); results do not change.
-    void set_threads(int n) {
-        if (n < 1) throw_invalid("threads", n, "must be >= 1");
-        threads_ = n;
-    }
-    void set_thread_use(ThreadUse use, ThreadGovernorSettings settings = {}) {
-        thread_use_ = use;
-        governor_ = ThreadGovernor(settings);
-    }
-    int threads() const { return threads_; }
-    ThreadUse thread_use() const { return thread_use_; }
-    const ThreadGovernor& thread_governor() const { return governor_; }
+    void set_threads(int n) { threads_.set_count(n); }
+    void set_thread_use(ThreadUse use, ThreadGovernorSettings settings = {}) { threads_.set_use(use, settings); }
+    int threads() const { return threads_.count(); }
+    ThreadUse thread_use() const { return threads_.use(); }
+    const ThreadGovernor& thread_governor() const { return threads_.governor(); }
 
     // ---- time step ----------------------------------------------------------------------
     // Eq 27 over every particle and every stiffness acting on it (bonds, contact
@@ -192,14 +185,7 @@ public:
     void step() {
         if (!(dt() > 0.0)) throw InvalidArgument("Model::step: no time step set (call set_time_step or use_critical_fraction)");
         prepare();  // particles, bonds or walls added since the time step was set: check it again
-        if (thread_use_ == ThreadUse::fastest && threads_ > 1) {
-            const int t = governor_.threads_for_next_step(threads_);
-            const auto start = std::chrono::steady_clock::now();
-            step_on(t);
-            governor_.step_took(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-        } else {
-            step_on(threads_);
-        }
+        threads_.run([&](int t) { step_on(t); });
         for (auto& w : walls_) w.point += w.velocity * dt();
         time_ += dt();
         ++step_;
@@ -397,9 +383,7 @@ private:
     PairLinks<D, L...> links_;
     double time_ = 0.0;
     std::int64_t step_ = 0;
-    int threads_ = 1;
-    ThreadUse thread_use_ = default_thread_use();
-    ThreadGovernor governor_;
+    StepThreads threads_;
     bool dirty_ = true;
 };
 
