@@ -121,9 +121,17 @@ if(Python3_Interpreter_FOUND)
            COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '1.11e-5 dt 0.8' --reference '3.7e-6 dt 0.4' --require-default-on-front --md \"$3\"; test $? -eq 3"
                    ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_30um_s14.csv
                    ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression.md)
-  # 63 um RVE #1: the reference is 6.67e-6 at dt 0.5 until 3.7e-6 at dt 0.4 (3x slower, half the step) is in.
+  # 63 um RVE #1 against 3.7e-6 at dt 0.4 (3x slower, half the step; session 15): the default is
+  # on the front of all three errors (failure strain 4.5 %, the slower runs' too; 3.33e-5 reads
+  # it 14-21 % late), but off the strength-only front, recorded as a must-fail: every setting
+  # from 3.33e-5 down reads the strength within 1.2-3.1 % of the reference, a scatter the rate
+  # does not order (2e-5 at dt 1: 1.7 %; the default: 2.0 %).
   add_test(NAME rve_pareto_compression_63um_default_on_front
            COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv --default "1.11e-5 dt 0.8"
-                   --reference "6.67e-6 dt 0.5" --require-default-on-front
+                   --reference "3.7e-6 dt 0.4" --require-default-on-front
                    --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_63um.md)
+  add_test(NAME rve_pareto_compression_63um_strength_default_off_front
+           COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '1.11e-5 dt 0.8' --reference '3.7e-6 dt 0.4' --errors strength --require-default-on-front --md \"$3\"; test $? -eq 3"
+                   ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv
+                   ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_63um_strength.md)
 endif()
