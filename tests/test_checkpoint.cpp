@@ -238,6 +238,14 @@ TEST_CASE("checkpoint: damaged, foreign and mismatched checkpoints are refused")
                              doctest::Contains("setting damping = 0.7 is not in it"), io::CheckpointError);
         CHECK_NOTHROW(resume(good));  // the same settings: it continues
     }
+    SUBCASE("another time step: the step the options set is checked before the checkpoint's is restored") {
+        Scene t;
+        t.model->use_critical_fraction(0.4);  // the run started at 0.5
+        protocol::LoadTestOptions oc;
+        oc.checkpoint.resume_from = good;
+        oc.settings = o.settings;
+        CHECK_THROWS_WITH_AS(t.run(oc), doctest::Contains("dt_s was"), io::CheckpointError);
+    }
     SUBCASE("another scene") {
         CHECK_THROWS_WITH_AS(resume(good, 14), doctest::Contains("particles, this model"), InvalidArgument);
     }

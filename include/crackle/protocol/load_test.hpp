@@ -83,6 +83,11 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
     if (ck.every > 0 && ck.file.empty())
         throw InvalidArgument(fmt::format("{}: checkpoint every {} steps, but no checkpoint file", opt.label, ck.every));
 
+    // The step as the options set it, before a resume restores the checkpoint's: another dt
+    // factor or another stiffness behind the critical step shows here.
+    auto settings = opt.settings;
+    settings.push_back({"dt_s", model.dt()});
+
     LoadTestResult res;
     auto& table = res.records;
     const bool staged = stages.size() > 1;
@@ -101,8 +106,8 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
         io::ByteWriter out;
         out.tag("load_test/3");  // 2: stage results carry the per-step peak; 3: run settings
         out.put(opt.label);
-        out.put(static_cast<std::uint64_t>(opt.settings.size()));
-        for (const auto& s : opt.settings) out.put(s.name), out.put(s.value);
+        out.put(static_cast<std::uint64_t>(settings.size()));
+        for (const auto& s : settings) out.put(s.name), out.put(s.value);
         out.put(static_cast<std::uint64_t>(stages.size()));
         for (const auto& st : stages) out.put(st.name);
         out.put(step0), out.put(time0), out.put(removals0), out.put(static_cast<std::uint64_t>(stage_index));
@@ -126,7 +131,7 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
         };
         in.expect_tag("load_test/3");
         if (const auto l = in.take<std::string>(); l != opt.label) refuse(fmt::format("written by load test '{}'", l));
-        detail::check_settings(in, opt.settings, refuse);
+        detail::check_settings(in, settings, refuse);
         if (in.take<std::uint64_t>() != stages.size()) refuse("another number of stages");
         for (const auto& st : stages)
             if (in.take<std::string>() != st.name) refuse(fmt::format("stage '{}' is not where it was", st.name));

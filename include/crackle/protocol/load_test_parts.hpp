@@ -73,7 +73,8 @@ using ProgressCallback = std::function<void(const LoadProgress&)>;
 
 // A number that defines a run beyond the model's state (the loading rate, the time step's
 // factor, the stop targets). Each checkpoint keeps them, and a resume whose numbers differ is
-// refused: a build with other defaults must not continue an old run at a new rate.
+// refused: a build with other defaults must not continue an old run at a new rate. The load
+// test adds dt_s, the step the model has before the checkpoint's is restored.
 struct RunSetting {
     std::string name;
     double value = 0.0;

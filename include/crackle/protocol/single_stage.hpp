@@ -111,6 +111,10 @@ SingleStageRun run_single_stage(M& model, Loading<M>& loading, Monitor monitor, 
     lo.csv = o.csv;
     if (o.progress) lo.on_progress = o.on_progress;
     if constexpr (requires { o.checkpoint; }) lo.checkpoint = o.checkpoint;
+    lo.settings = {{"target_strain", o.target_strain}, {"stop_fraction", o.stop_fraction}};
+    if constexpr (requires { o.wall_velocity; }) lo.settings.push_back({"wall_velocity_m_s", o.wall_velocity});
+    if constexpr (requires { o.boundary_velocity; }) lo.settings.push_back({"boundary_velocity_m_s", o.boundary_velocity});
+    if constexpr (requires { o.shear_rate; }) lo.settings.push_back({"shear_rate_per_s", o.shear_rate});
     const std::string stress_column = monitor.stress_column;
     Stage<M> st{std::move(stage), std::move(monitor),
                 {.target_strain = o.target_strain, .stop_fraction = o.stop_fraction,
