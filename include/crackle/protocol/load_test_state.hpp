@@ -63,7 +63,7 @@ void get_records(In& in, RecordTable& t) {
     }
 }
 // The run settings a checkpoint was written with against the ones of the run resuming it:
-// the same names in the same order and the same values, bit for bit (both are computed the
+// the same names (in any order) and the same values, bit for bit (both are computed the
 // same way from the same options), or `refuse` is called with what differs.
 template <class In, class Settings, class Refuse>
 void check_settings(In& in, const Settings& now, const Refuse& refuse) {
