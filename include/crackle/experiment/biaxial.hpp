@@ -17,11 +17,13 @@
 // yields) up to final failure, angles counterclockwise from +x (the sigma22 axis).
 // Checkpoints (`checkpoint`) as the transverse test's: the state after the release once, the
 // load test's every `every` steps (experiment/start_state.hpp); a resumed run ends as one never
-// stopped. A stop request ends the run with `interrupted` and no strength.
+// stopped. A stop request ends the run with `interrupted` and no strength. The records are read
+// into the strength and the point by experiment/biaxial_reading.hpp.
 #include "crackle/experiment/biaxial_loadings.hpp"
 #include "crackle/experiment/crack_band.hpp"
 #include "crackle/experiment/damage_columns.hpp"
 #include "crackle/experiment/biaxial_options.hpp"
+#include "crackle/experiment/biaxial_reading.hpp"
 #include "crackle/experiment/start_state.hpp"
 #include "crackle/protocol/loading/edges.hpp"
 #include "crackle/protocol/loading/platens.hpp"
@@ -43,16 +45,6 @@ namespace detail {
 inline double default_max_strain(BiaxialPath p) {
     using enum BiaxialPath;
     return p == tension || p == path_a || p == proportional || p == path_b ? 0.03 : p == compression ? 0.06 : 0.08;
-}
-// Records [from, to] of column `c`: min and max.
-inline HeldBand band_of(const protocol::RecordTable& t, std::size_t from, std::size_t to, std::string_view c,
-                        double target) {
-    HeldBand b{target, from <= to ? t.at(from, c) : 0.0, 1e300, -1e300, 0};
-    for (std::size_t i = from; i <= to && i < t.size(); ++i) {
-        const double v = t.at(i, c);
-        b.min = std::min(b.min, v), b.max = std::max(b.max, v), ++b.records;
-    }
-    return b;
 }
 // The last load's strain origin, set as its ramp begins; a loading only to be kept in
 // checkpoints (a resumed run does not begin that stage again).
@@ -261,86 +253,9 @@ BiaxialResult run_biaxial_test(M& model, const BiaxialTest& opt) {
     r.resumed_from_step = run.resumed_from_step;
     r.interrupted = run.interrupted;
     if (r.interrupted) return r;
-    const auto& fin = r.stages.back();
-    r.preload_reached = r.stages.size() == 2 || r.stages.front().stop == protocol::StopReason::target_stress;
-    if (!r.preload_reached)
-        r.warnings.push_back(fmt::format("[{}] the first stage stopped before its target {:.4g} Pa", label, opt.target));
-    r.failed = fin.stop == protocol::StopReason::post_peak;
-    if (!r.failed && (opt.path == path_b || shear_driven) && fin.stop == protocol::StopReason::target_strain)
-        r.end = StrengthEnd::strain_cap;
-    r.complete = (r.failed || r.end == StrengthEnd::strain_cap) && r.preload_reached;
-    if (r.end == StrengthEnd::strain_cap)
-        r.warnings.push_back(fmt::format("[{}] no {} % drop by its strain cap {}: the strength is the largest stress "
-                                         "up to the cap, a lower bound (strength_end strain_cap)",
-                                         label, 100.0 * opt.final_drop, max_strain));
-    else if (!r.failed)
-        r.warnings.push_back(fmt::format("[{}] final failure ({} % below the peak) not reached by strain {}", label,
-                                         100.0 * opt.final_drop, max_strain));
-    const auto& ramp = r.stages[r.stages.size() - 2];
-    const double factor = opt.path == compression || shear_driven ? 1.0 : sign;  // the monitor's stress from its column
-    auto rising = [&](std::size_t i) { return factor * r.records.at(i, last.stress_column); };
-    // The strength: the largest stress of the last load at any step (the ramp's or after it).
-    // The other component is read at the last record up to that step: after it the cracking
-    // that ends the peak swings sigma22 too (the lattice's C2: -1.6 MPa on the next record,
-    // within 0.7 MPa of 0 up to the peak).
-    const auto& top = ramp.step_peak_stress > fin.step_peak_stress ? ramp : fin;
-    std::size_t pk = ramp.first_record;
-    for (std::size_t i = ramp.first_record; i <= fin.last_record; ++i) {
-        if (r.records.at(i, "step") <= static_cast<double>(top.step_peak_step)) pk = i;
-        r.record_strength = std::max(r.record_strength, rising(i));
-    }
-    r.strength = top.step_peak_stress;
-    r.peak = {r.records.at(pk, "sigma22_Pa"), r.records.at(pk, "tau23_Pa")};
-    switch (opt.path) {
-        case shear:
-        case path_b: r.peak.tau23 = r.strength; break;
-        case compression: r.peak.sigma22 = -r.strength; break;
-        case proportional:  // on the ray the servo holds: the record's other component scaled with the driven one
-            if (shear_driven) {
-                if (rising(pk) != 0.0) r.peak.sigma22 *= r.strength / rising(pk);
-                r.peak.tau23 = r.strength;
-                break;
-            }
-            if (rising(pk) != 0.0) r.peak.tau23 *= r.strength / rising(pk);
-            [[fallthrough]];
-        default: r.peak.sigma22 = sign * r.strength; break;
-    }
-    r.strain_at_peak = top.step_peak_strain + *offset;  // the monitor's strain counts from the ramp's start
-    for (std::size_t i = pk + 1; i <= fin.last_record; ++i)
-        if (rising(i) < (1.0 - opt.final_drop) * r.strength) {
-            r.failure_strain = r.records.at(i, last.strain_column);
-            break;
-        }
-    if (opt.path == path_a) r.held = detail::band_of(r.records, ramp.first_record + 1, pk, "edge_shear_reaction_Pa", opt.target);
-    if (opt.path == path_b) r.held = detail::band_of(r.records, ramp.first_record + 1, pk, "stress_Pa", opt.target);
-    if (opt.path == proportional) {
-        r.held = {std::abs(opt.target), 0.0, 1e300, -1e300, 0};
-        for (std::size_t i = ramp.first_record; i <= pk; ++i) {
-            const double s = std::abs(r.records.at(i, "sigma22_Pa"));
-            if (s < 0.1 * std::abs(r.peak.sigma22)) continue;
-            const double q = r.records.at(i, "tau23_Pa") / s;
-            if (r.held.records++ == 0) r.held.at_start = q;
-            r.held.min = std::min(r.held.min, q), r.held.max = std::max(r.held.max, q);
-        }
-    }
-    r.peak_step = step0 + top.step_peak_step;
-    // A point off its path is not that path's point: the held quantity at the peak must be on target.
-    if (opt.path == path_a || opt.path == path_b || opt.path == proportional) {
-        const double held_now = opt.path == path_a   ? r.peak.tau23
-                                : opt.path == path_b ? -r.peak.sigma22
-                                : r.peak.sigma22 != 0.0 ? r.peak.tau23 / std::abs(r.peak.sigma22) : 0.0;
-        const double target = opt.path == proportional ? std::abs(opt.target) : opt.target;
-        r.held_error_at_peak = std::abs(held_now / target - 1.0);
-        if (r.held_error_at_peak > opt.held_tolerance) {
-            r.complete = false;
-            r.warnings.push_back(fmt::format("[{}] off its path at the peak: {} {:.4g} against the target {:.4g} ({:+.1f} %, "
-                                             "held_tolerance {:.3g} %)", label,
-                                             opt.path == path_a ? "tau23 (Pa)" : opt.path == path_b ? "compression (Pa)"
-                                                                                                   : "tau23/|sigma22|",
-                                             held_now, target, 100.0 * (held_now / target - 1.0),
-                                             100.0 * opt.held_tolerance));
-        }
-    }
+    read_biaxial_stages(r, opt, {.label = label, .sign = sign, .shear_driven = shear_driven,
+                                 .strain_column = last.strain_column, .stress_column = last.stress_column,
+                                 .strain_offset = *offset, .max_strain = max_strain, .step0 = step0});
 
     const auto& ev = model.events().events();
     const std::span<const PairEvent<2>> mine(ev.data() + event0, ev.size() - event0);
