@@ -1,5 +1,6 @@
 // The crack-band inclination on synthetic damage maps: a band in noise, crossing bands,
 // no band, weights, the reference axis and bad input.
+#include "test_messages.hpp"
 #include "crackle/measure/crack_angle.hpp"
 
 #include <doctest/doctest.h>
@@ -40,14 +41,8 @@ struct Map {
 
 const measure::Box<2> unit_square{Vec<2>(0.0, 0.0), Vec<2>(1.0, 1.0)};
 
-std::string message_of(auto&& f) {
-    try {
-        f();
-    } catch (const InvalidArgument& e) {
-        return e.what();
-    }
-    return "no exception";
-}
+// Only an InvalidArgument counts: another exception propagates and fails the test.
+std::string message_of(auto&& f) { return test::message_of<InvalidArgument>(f); }
 }  // namespace
 
 TEST_CASE("crack_angle: a 53 degree band in uniform noise") {

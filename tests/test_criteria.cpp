@@ -1,4 +1,5 @@
 // Hashin and Puck in the sigma22-tau23 plane against hand calculations (paper Eqs 29-35).
+#include "test_messages.hpp"
 #include "crackle/criteria/hashin.hpp"
 #include "crackle/criteria/puck.hpp"
 
@@ -21,15 +22,6 @@ const Strengths table4{};  // 159.5, 35, 71.5 MPa, p = 0.22
 // Puck's uniaxial-compression plane: cos^2 theta = 1/(2(1+p)) (derivation in puck.hpp).
 double puck_compression_angle_deg(double p) { return std::acos(std::sqrt(1.0 / (2.0 * (1.0 + p)))) / deg; }
 
-std::string message_of(auto&& f) {
-    try {
-        f();
-    } catch (const InvalidArgument& e) {
-        return e.what();
-    }
-    return "no exception";
-}
-
 // Stress states spread over all directions of the sigma22-tau23 plane, of 1-200 MPa.
 std::vector<Stress23> sample_states(int n) {
     std::mt19937 rng(7);
@@ -41,6 +33,8 @@ std::vector<Stress23> sample_states(int n) {
     }
     return out;
 }
+// Only an InvalidArgument counts: another exception propagates and fails the test.
+std::string message_of(auto&& f) { return test::message_of<InvalidArgument>(f); }
 }  // namespace
 
 TEST_CASE("Strengths: defaults are Table 4 and bad values name the field") {

@@ -1,5 +1,6 @@
 // sigma_0 installed before bonding (specimen/installed_stress.hpp) and the RVE's materials from
 // calibration outputs (specimen/rve_materials.hpp).
+#include "test_messages.hpp"
 #include "test_support.hpp"
 
 #include "crackle/io/run_folder.hpp"
@@ -15,6 +16,8 @@
 #include <string>
 
 using namespace crackle;
+using crackle::test::contains;
+using crackle::test::message_of;
 using namespace crackle::specimen;
 
 namespace {
@@ -41,17 +44,6 @@ std::filesystem::path parameters_dir(const char* name, bool matrix_strength = tr
     protocol::write_parameters(f, dir / "fibre.json");
     if (complete) io::write_file_atomically(dir / "summary.json", "{\"complete\": true}\n");
     return dir;
-}
-
-bool contains_text(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-std::string message_of(auto&& f) {
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "(no exception)";
 }
 }  // namespace
 
@@ -97,13 +89,13 @@ TEST_CASE("installed stress: the packing's wall stress is brought to sigma_0 bef
 TEST_CASE("installed stress: bad settings are named") {
     BondingSpec s;
     s.installed.target = NAN;
-    CHECK(contains_text(message_of([&] { installed_packing(small_packing(), {}, s); }), "sigma_0"));
+    CHECK(contains(message_of([&] { installed_packing(small_packing(), {}, s); }), "sigma_0"));
     s.installed.target = 1e6;
     s.installed.max_iterations = 0;
-    CHECK(contains_text(message_of([&] { installed_packing(small_packing(), {}, s); }), "max_iterations"));
+    CHECK(contains(message_of([&] { installed_packing(small_packing(), {}, s); }), "max_iterations"));
     s.installed.max_iterations = 1;
     s.installed.tolerance = 1e-4;  // one scaling cannot land within 0.01 %
-    CHECK(contains_text(message_of([&] { installed_packing(small_packing(), {}, s); }), "max_iterations = 1"));
+    CHECK(contains(message_of([&] { installed_packing(small_packing(), {}, s); }), "max_iterations = 1"));
 }
 
 TEST_CASE("rve materials: every micro-parameter from the files, the interface from the fibre and Eq 25") {
@@ -121,16 +113,16 @@ TEST_CASE("rve materials: every micro-parameter from the files, the interface fr
     const double phi = 23.0 * std::numbers::pi / 180.0;
     CHECK(m.interface.tensile_strength == doctest::Approx(118e6 * (1 - std::sin(phi)) / (2 * std::cos(phi))).epsilon(1e-12));
     CHECK(m.interface.shear_strength == m.interface.tensile_strength);
-    CHECK(contains_text(m.matrix_file, "matrix.json"));
-    CHECK(contains_text(m.fibre_file, "fibre.json"));
+    CHECK(contains(m.matrix_file, "matrix.json"));
+    CHECK(contains(m.fibre_file, "fibre.json"));
 }
 
 TEST_CASE("rve materials: an unfinished run or an uncalibrated matrix strength is refused") {
-    CHECK(contains_text(message_of([] { rve_materials_from(parameters_dir("crackle_test_rve_mat_incomplete", true, false)); }),
+    CHECK(contains(message_of([] { rve_materials_from(parameters_dir("crackle_test_rve_mat_incomplete", true, false)); }),
                         "not a finished run"));
-    CHECK(contains_text(message_of([] { rve_materials_from(parameters_dir("crackle_test_rve_mat_nostrength", false)); }),
+    CHECK(contains(message_of([] { rve_materials_from(parameters_dir("crackle_test_rve_mat_nostrength", false)); }),
                         "bond_tensile_strength_Pa"));
-    CHECK(contains_text(message_of([] { rve_materials_from("/nonexistent/crackle"); }), "/nonexistent/crackle"));
+    CHECK(contains(message_of([] { rve_materials_from("/nonexistent/crackle"); }), "/nonexistent/crackle"));
 }
 
 #ifdef CRACKLE_DATA_DIR

@@ -1,5 +1,6 @@
 // Radius-expansion packing (paper 3.1, Eq 21) and bonding: porosity, equilibrium, radius
 // distribution, contacts, reproducibility, a specimen at rest after bonding, and bad input.
+#include "test_messages.hpp"
 #include "crackle/measure/energy.hpp"
 #include "crackle/specimen/bonding.hpp"
 
@@ -12,6 +13,8 @@
 #include <string>
 
 using namespace crackle;
+using crackle::test::contains;
+using crackle::test::message_of;
 using namespace crackle::specimen;
 
 namespace {
@@ -29,19 +32,6 @@ const Packing& packing(std::uint64_t seed = 1) {
     static const Packing p2 = pack_radius_expansion(small(12.0, 2));
     return seed == 1 ? p1 : p2;
 }
-
-template <class F>
-std::string message_of(F&& f) {
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "(nothing thrown)";
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
 }  // namespace
 
 TEST_CASE("packing: Eq 21 lands on the requested porosity, in equilibrium") {

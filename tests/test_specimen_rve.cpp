@@ -1,6 +1,7 @@
 // Fibre RVE assembly (paper 4.1): phases exactly by geometry, the law of every pair by its
 // phases, the paper's interface material, an RVE at rest and undamaged after assembly,
 // reproducibility per seed, reuse of a packing, and bad input.
+#include "test_messages.hpp"
 #include "crackle/measure/energy.hpp"
 #include "crackle/specimen/rve.hpp"
 
@@ -10,6 +11,8 @@
 #include <string>
 
 using namespace crackle;
+using crackle::test::contains;
+using crackle::test::message_of;
 using namespace crackle::specimen;
 
 namespace {
@@ -27,19 +30,6 @@ const Rve& rve1() {
     static const Rve r = make_rve(small(1));
     return r;
 }
-
-template <class F>
-std::string message_of(F&& f) {
-    try {
-        f();
-    } catch (const std::exception& e) {
-        return e.what();
-    }
-    return "(nothing thrown)";
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
 }  // namespace
 
 TEST_CASE("rve: a particle is fibre exactly when its centre lies in a fibre") {
