@@ -22,13 +22,10 @@ using LatticeModel = test::BondModel<damping::Local>;
 constexpr double radius = 0.25e-6, rho = 2500.0, kn = 4.0e9, ks = 0.8e9;
 
 void build(LatticeModel& m, int nx, int ny) {
-    const auto lat = specimen::make_hex_lattice({nx, ny, radius, rho, 0});
     law::BondMaterial b;
     b.normal_stiffness = kn;
     b.stiffness_ratio = kn / ks;
-    m = LatticeModel{law::ParallelBond(b)};
-    for (const auto& x : lat.positions) m.add_particle({x, radius, rho});
-    for (const auto& [i, j] : lat.neighbours) m.bond<law::ParallelBond>(i, j);
+    m = test::bonded_hex_lattice(nx, ny, radius, rho, b);
 }
 
 protocol::DirectShearOptions quiet() {

@@ -20,20 +20,25 @@ inline double rel_diff(double a, double b) {
 template <class Damping = damping::None>
 using BondModel = Model<Dim<2>, storage::SoA, neighbour::None, Laws<law::ParallelBond>, integrate::Leapfrog<Damping>>;
 
+// An nx x ny hex lattice of touching discs, every neighbour pair bonded (bond strengths as
+// given; the BondMaterial defaults are unbreakable), locally damped.
+inline BondModel<damping::Local> bonded_hex_lattice(int nx, int ny, double r, double rho, law::BondMaterial b) {
+    const auto lat = specimen::make_hex_lattice({nx, ny, r, rho, 0});
+    BondModel<damping::Local> m{law::ParallelBond(b)};
+    for (const auto& x : lat.positions) m.add_particle({x, r, rho});
+    for (const auto& [i, j] : lat.neighbours) m.bond<law::ParallelBond>(i, j);
+    return m;
+}
+
 // A 16 x 24 bonded hex lattice that breaks (bonds 30 MPa in tension, 60 in shear), damped:
 // the specimen of the biaxial and envelope tests.
 inline BondModel<damping::Local> breakable_hex_lattice() {
-    const double r = 0.25e-6;
-    const auto lat = specimen::make_hex_lattice({16, 24, r, 2500.0, 0});
     law::BondMaterial b;
     b.normal_stiffness = 4e9;
     b.stiffness_ratio = 5.0;
     b.tensile_strength = 30e6;
     b.shear_strength = 60e6;
-    BondModel<damping::Local> m{law::ParallelBond(b)};
-    for (const auto& x : lat.positions) m.add_particle({x, r, 2500.0});
-    for (const auto& [i, j] : lat.neighbours) m.bond<law::ParallelBond>(i, j);
-    return m;
+    return bonded_hex_lattice(16, 24, 0.25e-6, 2500.0, b);
 }
 
 // Contact only.
