@@ -130,6 +130,11 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv --default "1.11e-5 dt 0.8"
                    --reference "3.7e-6 dt 0.4" --require-default-on-front
                    --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_63um.md)
+  # 63 um RVE #1 in pure shear against 3.7e-6 at dt 0.5 (3x slower, half the step; session 16).
+  add_test(NAME rve_pareto_shear_63um_default_on_front
+           COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/shear_63um.csv --default "1.11e-5 dt 1"
+                   --reference "3.7e-6 dt 0.5" --require-default-on-front
+                   --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_shear_63um.md)
   add_test(NAME rve_pareto_compression_63um_strength_default_off_front
            COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '1.11e-5 dt 0.8' --reference '3.7e-6 dt 0.4' --errors strength --require-default-on-front --md \"$3\"; test $? -eq 3"
                    ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv
