@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     double size_um = 63.0, target_E = NAN, target_nu = NAN, target_strength = NAN, tolerance = 0.005;
     int samples = 1, concurrent_tests = 0;
     std::vector<double> bracket{2.0, 4.0};
-    double elastic_rate = 0.0, strength_rate = 0.0, strength_ratio = protocol::CalibrationOptions{}.expected_strength_ratio, dt_factor = 2.0, sigma0 = 1e6, probe_strain = 1e-5, probe_relax = 1e-6;
+    double elastic_rate = 0.0, strength_rate = 0.0, strength_ratio = protocol::CalibrationOptions{}.expected_strength_ratio, dt_factor = 2.0, sigma0 = 1e6, gap_ratio = protocol::CalibrationOptions{}.bond_gap_ratio, probe_strain = 1e-5, probe_relax = 1e-6;
     bool consistent = false, no_strength = false, no_comparison = false, creation_order = false;
     std::string check_file;
     app.add_option("--material", material, "matrix or fibre")->check(CLI::IsMember({"matrix", "fibre"}))->capture_default_str();
@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
                                                                "within 2 % of the target ends the stage")
         ->check(number_in(0.01, 100.0))->capture_default_str();
     app.add_option("--dt-factor", dt_factor, "dt / critical step; > 1 uses density scaling (default 2: bench/time_step_error)")->check(number_in(0.01, 100.0))->capture_default_str();
+    app.add_option("--gap-ratio", gap_ratio, "bond pairs with gap < this x the smaller radius; the specimens the parameters are "
+                   "for must be bonded alike (make_rve: 0.01)")->check(number_in(0.0, 1.0))->capture_default_str();
     app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing's walls before bonding; 0: as packed")->check(number_in(0.0))->capture_default_str();
     app.add_option("--probe-strain", probe_strain, "amplitude of the homogeneous strain probes that measure E and nu")->check(number_in(1e-7, 1e-2))->capture_default_str();
     app.add_option("--probe-relax", probe_relax, "unbalanced-force ratio each probe's interior is relaxed to")
@@ -96,6 +98,7 @@ int main(int argc, char** argv) {
         o.threads = c.threads;
         o.concurrent_tests = concurrent_tests > 0 ? concurrent_tests : c.threads;
         o.installed_stress = sigma0;
+        o.bond_gap_ratio = gap_ratio;
         o.spatial_order = !creation_order;
         o.probe.strain = probe_strain;
         o.probe.relax_ratio = probe_relax;
@@ -128,7 +131,7 @@ int main(int argc, char** argv) {
                        100 * (p.nu / o.targets.poisson_ratio - 1), p.tangent.C11 * 1e-9, p.tangent.C22 * 1e-9,
                        p.tangent.C12 * 1e-9, p.tangent.C66 * 1e-9, p.wall_seconds);
             auto js = protocol::probe_summary(p, sample);
-            js.set("parameters", check_file).set("seed", c.seed).set("size_um", size_um);
+            js.set("parameters", check_file).set("seed", c.seed).set("size_um", size_um).set("gap_ratio", gap_ratio);
             js.set("alpha", m.contact_stiffness_ratio).set("kn", m.contact_modulus);  // which parameters, as numbers
             run.finish(std::move(js));
             return;
@@ -155,7 +158,7 @@ int main(int argc, char** argv) {
                    r.all_quasi_static ? "yes" : "NO", r.wall_seconds);
 
         // The protocol's summary, with the verdict: a calibration that missed a target fails.
-        auto summary = protocol::summary_json(r).set("seed", c.seed).set("size_um", size_um);
+        auto summary = protocol::summary_json(r).set("seed", c.seed).set("size_um", size_um).set("gap_ratio", gap_ratio);
         examples::conclude(run, examples::set_thread_summary(summary, c.threads), protocol::calibration_problems(r, o));
         fmt::print("G: direct shear {:.4g} GPa, probe C66 {:.4g} GPa, E/(2(1+nu)) {:.4g} GPa; platen E {:.4g} GPa, nu {:.4f}; "
                    "wall stress {:.3g} -> {:.3g} MPa before bonding\n", r.G * 1e-9, r.G_probe * 1e-9, r.G_isotropic * 1e-9,

@@ -130,6 +130,12 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv --default "1.11e-5 dt 0.8"
                    --reference "3.7e-6 dt 0.4" --require-default-on-front
                    --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_63um.md)
+  # The fibre's seed-to-seed scatter (issue 8 item 1, session 16): the shipped probe summaries
+  # of 10 seeds a size and bond gap ratio are read and tabulated; every group must be whole.
+  file(GLOB scatter_runs LIST_DIRECTORIES true ${PROJECT_SOURCE_DIR}/docs/results/fibre_seed_scatter/gap*/fibre*)
+  add_test(NAME fibre_seed_scatter_table COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/seed_scatter.py ${scatter_runs})
+  set_tests_properties(fibre_seed_scatter_table PROPERTIES
+                       PASS_REGULAR_EXPRESSION "\\| 40 um \\| 0.01 \\| 10 \\|.*\\| 80 um \\| 0.05 \\| 10 \\|")
   # 63 um RVE #1 in pure shear against 3.7e-6 at dt 0.5 (3x slower, half the step; session 16).
   add_test(NAME rve_pareto_shear_63um_default_on_front
            COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/shear_63um.csv --default "1.11e-5 dt 1"

@@ -224,6 +224,10 @@ TEST_CASE("calibration: bad strength-chain options are refused by name, NaN and 
         refused([&](auto& o) { o.expected_strength_ratio = bad; }, "expected_strength_ratio");
         refused([&](auto& o) { o.strength_factors = {1.0, bad}; }, "strength_factors");
     }
+    for (const double bad : {-1.0, 1.5, double(NAN), double(INFINITY)}) {
+        CAPTURE(bad);
+        refused([&](auto& o) { o.bond_gap_ratio = bad; }, "bond_gap_ratio");
+    }
     for (const double bad : {-1.0, double(NAN), double(INFINITY)}) {
         CAPTURE(bad);
         refused([&](auto& o) { o.first_bond_strength = bad; }, "first_bond_strength");

@@ -55,12 +55,14 @@ crackle_example_test(custom_velocity_1e-12 custom_bond_law EXIT 1 EXPECT "--velo
 crackle_example_test(custom_no_break custom_bond_law EXIT 2 EXPECT "did not break" "--max-strain 0.002"
                      ARGS --max-strain 2e-3 --out %WORK%/out)
 # NaN and infinity: CLI11's own validators let them through.
-foreach(opt IN ITEMS target-E target-nu target-strength elastic-rate strength-rate expected-strength-ratio)
+foreach(opt IN ITEMS target-E target-nu target-strength elastic-rate strength-rate expected-strength-ratio gap-ratio)
   crackle_example_test(calibrate_${opt}_nan calibrate EXIT nonzero EXPECT "--${opt}" "nan"
                        ARGS --${opt} nan --out %WORK%/out)
 endforeach()
 crackle_example_test(calibrate_target-E_inf calibrate EXIT nonzero EXPECT "--target-E" "inf"
                      ARGS --target-E inf --out %WORK%/out)
+crackle_example_test(calibrate_gap-ratio_2 calibrate EXIT nonzero EXPECT "--gap-ratio" "2"
+                     ARGS --gap-ratio 2 --out %WORK%/out)
 crackle_example_test(calibrate_rate_negative calibrate EXIT nonzero EXPECT "--strength-rate" "-1"
                      ARGS --strength-rate -1 --out %WORK%/out)
 # A sample too small to calibrate: exits 2 with the numbers, not 0 with a bond strength of 1e17 MPa.

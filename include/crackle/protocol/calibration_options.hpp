@@ -42,6 +42,9 @@ struct CalibrationOptions {
     HomogeneousStrainOptions probe{.strain = 1e-5, .relax_ratio = 1e-6, .reference_probe = false};
     double probe_dt_factor = 2.0;   // dt / critical step of the probes (density scaling above 1)
     double installed_stress = 1e6;  // Pa, sigma_0 on the packing's walls before bonding; 0: as packed
+    // Bond pairs with gap < this x the smaller radius (specimen::BondingSpec::gap_ratio): the
+    // specimens the parameters are for must be bonded alike (make_rve: 0.01).
+    double bond_gap_ratio = 0.01;
     bool comparison_tests = true;  // direct shear and the platen test below (compared only: off, G is
                                    // the probe's C66 alone; they cost most of a large sample's calibration)
     LoadSettings elastic{};        // the platen test of the calibrated parameters (compared only)
@@ -133,6 +136,7 @@ inline void check(const CalibrationOptions& o) {
     for (const double f : o.strength_factors) require_positive("calibration strength_factors", f);
     require_non_negative("calibration first_bond_strength (Pa)", o.first_bond_strength);
     require_non_negative("calibration installed_stress (Pa)", o.installed_stress);
+    require_in_range("calibration bond_gap_ratio", o.bond_gap_ratio, 0.0, 1.0);
     if (o.threads < 1) throw_invalid("calibration threads", o.threads, "must be >= 1");
     if (o.concurrent_tests < 1) throw_invalid("calibration concurrent_tests", o.concurrent_tests, "must be >= 1");
     if (!(0.0 < o.alpha_min && o.alpha_min <= o.alpha_lo && o.alpha_lo < o.alpha_hi && o.alpha_hi <= o.alpha_max))
@@ -151,6 +155,7 @@ inline specimen::BondedMaterial first_material(const CalibrationOptions& o, doub
 inline CalibrationSample calibration_sample(const specimen::Packing& packed, double density, const CalibrationOptions& o) {
     auto bonding = calibration_bonding(o.threads, o.damping);
     bonding.installed.target = o.installed_stress;
+    bonding.gap_ratio = o.bond_gap_ratio;
     auto s = make_calibration_sample(o.spatial_order ? specimen::spatially_ordered(packed) : packed, bonding,
                                      first_material(o, density));
     s.run_dir = o.run_dir;

@@ -185,6 +185,10 @@ inline io::JsonSummary probe_summary(const ElasticProbe& p, const CalibrationSam
     js.set("E_Pa", p.E).set("nu", p.nu).set("C11_Pa", p.tangent.C11).set("C22_Pa", p.tangent.C22);
     js.set("C12_Pa", p.tangent.C12).set("C66_Pa", p.tangent.C66).set("particles", sample.packing.size());
     js.set("wall_stress_before_Pa", sample.installed.before).set("wall_stress_after_Pa", sample.installed.after);
+    // The bond network the probe saw: the seed-to-seed scatter of nu is read against it.
+    const auto bonds = specimen::bond_pairs(sample.packing, sample.bonding).size();
+    js.set("bonds", bonds).set("rattlers", sample.rattlers);
+    js.set("coordination", 2.0 * static_cast<double>(bonds) / static_cast<double>(sample.packing.size()));
     js.set("wall_s", p.wall_seconds);
     return js;
 }
