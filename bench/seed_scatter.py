@@ -2,12 +2,14 @@
 """Seed-to-seed scatter of a calibrated material's elastic constants (issue 8 item 1).
 
 Reads the summary.json of `calibrate --check-parameters P --size-um S --seed K [--gap-ratio G]`
-runs (one folder a run), groups them by size and bond gap ratio, and prints per group: the mean, the sample standard deviation and
+runs (one folder a run; a summary without gap_ratio is from before the flag: 0.01), groups them
+by size and bond gap ratio, and prints per group: the mean, the sample standard deviation and
 the spread (max - min) / mean of E and nu, and the same for the nu of the isotropic projection
 of the measured stiffness (bulk K = (C11 + C22 + 2 C12) / 4, shear mu = (C11 + C22 - 2 C12) / 8
 + C66 / 2, nu = (K - mu) / (K + mu)), which counts C66 and is blind to which axis is stiffer; then
-the share of the sets of three seeds whose nu spreads by 1 % or less; the correlation of nu with the packing's anisotropy (C22 - C11) / C, its coordination number and
-its wall stress before sigma_0. `--csv F` writes one row a run.
+the share of the sets of three seeds whose nu spreads by 1 % or less; the correlation of nu with
+the packing's anisotropy (C22 - C11) / C, its coordination number and its wall stress before
+sigma_0. `--csv F` writes one row a run.
 
   bench/seed_scatter.py out/fibre40_s* out/fibre80_s* [--csv runs.csv] [--md table.md]
 """

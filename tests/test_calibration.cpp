@@ -212,6 +212,25 @@ TEST_CASE("calibration: its parameters probed on a fresh sample of the packing g
     CHECK(other.nu != r.nu);
 }
 
+TEST_CASE("calibration: bond_gap_ratio reaches the sample's bonding, and a wider gap bonds more pairs") {
+    specimen::PackingSpec spec;
+    spec.width = 10e-6;
+    spec.seed = 3;
+    spec.contact_modulus = 3e9;
+    spec.density = 1200.0;
+    const auto packed = specimen::pack_radius_expansion(spec);
+    auto o = quiet();
+    const auto narrow = protocol::calibration_sample(packed, 1200.0, o);
+    o.bond_gap_ratio = 0.05;
+    const auto wide = protocol::calibration_sample(packed, 1200.0, o);
+    CHECK(narrow.bonding.gap_ratio == 0.01);
+    CHECK(wide.bonding.gap_ratio == 0.05);
+    const auto per_particle = [](const protocol::CalibrationSample& s) {
+        return static_cast<double>(specimen::bond_pairs(s.packing, s.bonding).size()) / static_cast<double>(s.packing.size());
+    };
+    CHECK(per_particle(wide) > 1.02 * per_particle(narrow));
+}
+
 TEST_CASE("calibration: bad strength-chain options are refused by name, NaN and inf included") {
     const auto refused = [](auto set, const char* name) {
         auto o = quiet();
