@@ -55,8 +55,9 @@ int main(int argc, char** argv) {
                                                                "within 2 % of the target ends the stage")
         ->check(number_in(0.01, 100.0))->capture_default_str();
     app.add_option("--dt-factor", dt_factor, "dt / critical step; > 1 uses density scaling (default 2: bench/time_step_error)")->check(number_in(0.01, 100.0))->capture_default_str();
-    app.add_option("--gap-ratio", gap_ratio, "bond pairs with gap < this x the smaller radius; the specimens the parameters are "
-                   "for must be bonded alike (make_rve: 0.01)")->check(number_in(0.0, 1.0))->capture_default_str();
+    auto* gap_opt = app.add_option("--gap-ratio", gap_ratio, "bond pairs with gap < this x the smaller radius; recorded in "
+                                   "parameters.json, and RVEs built from it are bonded alike. With --check-parameters: "
+                                   "the file's /bond_gap_ratio where it has one")->check(number_in(0.0, 1.0))->capture_default_str();
     app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing's walls before bonding; 0: as packed")->check(number_in(0.0))->capture_default_str();
     app.add_option("--probe-strain", probe_strain, "amplitude of the homogeneous strain probes that measure E and nu")->check(number_in(1e-7, 1e-2))->capture_default_str();
     app.add_option("--probe-relax", probe_relax, "unbalanced-force ratio each probe's interior is relaxed to")
@@ -88,6 +89,15 @@ int main(int argc, char** argv) {
         o.targets.paper_targets = !consistent && std::isnan(target_E) && std::isnan(target_nu);
         if (!std::isnan(target_strength)) o.targets.strength = target_strength;
         if (!matrix || no_strength) o.targets.strength = NAN;  // fibre strength is not calibrated (paper 3.3)
+        if (!check_file.empty()) {  // probe the parameters on the network they were calibrated on
+            // A file from before the key leaves the flag in charge (its run's summary says the gap).
+            if (const auto file_gap = specimen::read_bond_gap_ratio(check_file)) {
+                if (gap_opt->count() > 0 && gap_ratio != *file_gap)
+                    throw InvalidArgument(fmt::format("--gap-ratio {} differs from the {} that --check-parameters {} "
+                                                      "was calibrated at (/bond_gap_ratio)", gap_ratio, *file_gap, check_file));
+                gap_ratio = *file_gap;
+            }
+        }
         o.tolerance = tolerance;
         o.alpha_lo = bracket[0], o.alpha_hi = bracket[1];
         o.comparison_tests = !no_comparison;

@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
         spec.packing.threads = spec.bonding.threads = c.threads;
         spec.bonding.installed.target = sigma0;
         spec.bonding.keep_walls = !release_walls;
-        spec.materials = specimen::rve_materials_from(parameters_dir.empty() ? specimen::default_parameters_dir()
-                                                                             : std::filesystem::path(parameters_dir));
+        specimen::with_materials(spec, specimen::rve_materials_from(parameters_dir.empty() ? specimen::default_parameters_dir()
+                                                                                           : std::filesystem::path(parameters_dir)));
         // A reused packing is read (from a finished run only) before this run's folder takes its place.
         std::optional<specimen::Packing> packing;
         if (!packing_file.empty()) {
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
         js.set("periodic", rve.layout.periodic ? 1 : 0).set("packing_reused", packing_file.empty() ? 0 : 1);
         js.set("matrix_parameters", spec.materials.matrix_file).set("fibre_parameters", spec.materials.fibre_file);
         js.set("matrix_bond_strength_Pa", spec.materials.matrix.tensile_strength);
-        js.set("interface_strength_Pa", spec.materials.interface.tensile_strength);
+        js.set("interface_strength_Pa", spec.materials.interface.tensile_strength).set("bond_gap_ratio", spec.bonding.gap_ratio);
         js.set("wall_stress_before_Pa", rve.bonding.installed.before).set("wall_stress_after_Pa", rve.bonding.installed.after);
         js.set("install_radius_factor", rve.bonding.installed.radius_factor).set("walls_released", release_walls ? 1 : 0);
         js.set("seed", c.seed).set("wall_s", wall_s);

@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
         io::JsonSummary js;
         js.set("cases", rep.cases.size()).set("finished", rows.size()).set("sizes", sizes.size()).set("seeds", seeds);
         js.set("vf", vf).set("interface_modulus_Pa", mat.interface.effective_modulus);
-        js.set("matrix_parameters", mat.matrix_file).set("fibre_parameters", mat.fibre_file);
+        js.set("matrix_parameters", mat.matrix_file).set("fibre_parameters", mat.fibre_file).set("bond_gap_ratio", mat.bond_gap_ratio);
         if (!rows.empty()) {
             write_elasticity_csv(dir / "elasticity.csv", rows);
             write_size_table(dir / "elasticity_by_size.csv", rows);

@@ -6,23 +6,31 @@
 #           parameters probed on seeds 2 and 3 (they reproduce the calibration's per-seed values).
 # Each calibrate run must end complete (targets met) or this script stops. The folder is then a
 # run folder of its own: summary.json says complete and names the runs it was assembled from.
+# The samples are bonded at GAP (bond gap ratio, recorded in each parameters.json; RVEs built from
+# the folder are bonded alike) and numbered in placement order (--creation-order), as the shipped
+# files were made before the space-filling-curve order existed.
 #   scripts/calibrate-all.sh                 (BUILD=build THREADS=2 OUT=out/calibrate-all)
 #   ASSEMBLE_ONLY=1 scripts/calibrate-all.sh (the runs exist under OUT: only copy them)
+#   GAP=0.05 FIBRE_ALPHA_BRACKET="2 4" DEST=data/parameters/gap0.05 OUT=out/calibrate-gap0.05 \
+#     scripts/calibrate-all.sh               (the size-independent fibre set, data/parameters/README.md)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD:-$root/build}
 out=${OUT:-$root/out/calibrate-all}
 threads=${THREADS:-2}
-dest=$root/data/parameters
+gap=${GAP:-0.01}
+read -r -a bracket <<< "${FIBRE_ALPHA_BRACKET:-1.15 1.3}"
+dest=${DEST:-$root/data/parameters}
 cal=$build/examples/calibrate
 [ -x "$cal" ] || { echo "calibrate-all: $cal not built (ninja -C $build calibrate)" >&2; exit 1; }
 
 if [ "${ASSEMBLE_ONLY:-0}" != 1 ]; then
-  "$cal" --material matrix --size-um 63 --seed 1 --threads "$threads" --out "$out/matrix"
-  "$cal" --material fibre --size-um 40 --seed 1 --samples 3 --alpha-bracket 1.15 1.3 --threads "$threads" \
-         --out "$out/fibre"
-  for seed in 2 3; do
-    "$cal" --material fibre --size-um 40 --seed "$seed" --threads "$threads" \
+  "$cal" --material matrix --size-um 63 --seed 1 --gap-ratio "$gap" --creation-order --threads "$threads" \
+         --out "$out/matrix"
+  "$cal" --material fibre --size-um 40 --seed 1 --samples 3 --alpha-bracket "${bracket[@]}" --gap-ratio "$gap" \
+         --creation-order --threads "$threads" --out "$out/fibre"
+  for seed in 2 3; do  # the gap is the file's
+    "$cal" --material fibre --size-um 40 --seed "$seed" --creation-order --threads "$threads" \
            --check-parameters "$out/fibre/parameters.json" --out "$out/fibre_check_seed$seed"
   done
 fi
@@ -41,6 +49,7 @@ for seed in 2 3; do cp "$out/fibre_check_seed$seed/summary.json" "$dest/fibre.ch
 cat > "$dest/summary.json" <<JSON
 {
   "made_by": "scripts/calibrate-all.sh",
+  "bond_gap_ratio": $gap,
   "made_at": "$(date -u +%Y-%m-%dT%H:%M:%SZ)",
   "matrix_run": "matrix.summary.json",
   "fibre_run": "fibre.summary.json",

@@ -16,7 +16,7 @@ inline specimen::RveSpec small_loaded_rve_spec(std::uint64_t seed = 1) {
     s.volume_fraction = 0.4;
     s.seed = seed;
     s.packing.porosity = 0.17;
-    s.materials = specimen::shipped_rve_materials();
+    specimen::with_materials(s, specimen::shipped_rve_materials());
     s.bonding.installed.target = 1e6;
     return s;
 }

@@ -37,6 +37,23 @@ TEST_CASE("rve elasticity: E2, nu23, G23 from a stiffness tensor by hand") {
     CHECK(rel_diff(e.anisotropy, 1.5) < 1e-12);
 }
 
+TEST_CASE("tangent stiffness: the isotropic projection by hand, blind to which axis is stiffer") {
+    // An isotropic 2D stiffness of K = 5, mu = 2: C11 = C22 = K + mu, C12 = K - mu, C66 = mu.
+    protocol::TangentStiffness t;
+    t.C11 = t.C22 = 7.0, t.C12 = 3.0, t.C66 = 2.0;
+    CHECK(t.isotropic_projection().E == doctest::Approx(4.0 * 5 * 2 / 7));
+    CHECK(t.isotropic_projection().nu == doctest::Approx(3.0 / 7));
+    CHECK(t.isotropic_projection().nu == doctest::Approx(t.isotropic_part().nu));  // they agree when isotropic
+    // The same K and mu with C11 != C22 (and C66 lowered as C11 - C12 rises): the projection stays,
+    // the isotropic part's nu = C12 / mean(C11, C22) does not.
+    protocol::TangentStiffness a = t;
+    a.C11 = 8.0, a.C22 = 6.0, a.C12 = 3.0, a.C66 = 2.0;
+    CHECK(a.isotropic_projection().nu == doctest::Approx(3.0 / 7));
+    a.C12 = 3.2, a.C66 = 2.1;  // K = 5.1; mu = 7.6/8 + 1.05 = 2
+    CHECK(a.isotropic_projection().nu == doctest::Approx((5.1 - 2.0) / 7.1));
+    CHECK(a.isotropic_part().nu == doctest::Approx(3.2 / 7.0));
+}
+
 TEST_CASE("rve elasticity: Eqs 22-23 give the paper's 2D targets, the inverse gives Table 1 back") {
     const auto m = experiment::paper_2d_from_3d({3.35e9, 0.35});
     CHECK(rel_diff(m.E, 3.12e9) < 0.005);  // paper: 3.12 GPa, 0.259

@@ -6,6 +6,7 @@
 #include "crackle/io/run_folder.hpp"
 #include "crackle/protocol/calibration_report.hpp"
 #include "crackle/specimen/bonding.hpp"
+#include "crackle/specimen/rve.hpp"
 #include "crackle/specimen/rve_materials.hpp"
 
 #include <doctest/doctest.h>
@@ -29,7 +30,8 @@ Packing small_packing() {
 }
 
 // A finished run folder holding matrix.json and fibre.json as write_parameters writes them.
-std::filesystem::path parameters_dir(const char* name, bool matrix_strength = true, bool complete = true) {
+std::filesystem::path parameters_dir(const char* name, bool matrix_strength = true, bool complete = true,
+                                     double matrix_gap = 0.01, double fibre_gap = 0.01) {
     const auto dir = std::filesystem::temp_directory_path() / name;
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
@@ -37,10 +39,12 @@ std::filesystem::path parameters_dir(const char* name, bool matrix_strength = tr
     m.material = BondedMaterial::tied(2.5e9, 2.45, 87.7e6, 0.5, 1200.0);
     m.strength_calibrated = matrix_strength;
     m.E = 3.12e9, m.nu = 0.259, m.G = 1.2e9, m.strength = 118e6;
+    m.bond_gap_ratio = matrix_gap;
     protocol::write_parameters(m, dir / "matrix.json");
     protocol::CalibrationResult f;
     f.material = BondedMaterial::tied(65e9, 1.9, NAN, 0.5, 2560.0);
     f.E = 71.96e9, f.nu = 0.166;
+    f.bond_gap_ratio = fibre_gap;
     protocol::write_parameters(f, dir / "fibre.json");
     if (complete) io::write_file_atomically(dir / "summary.json", "{\"complete\": true}\n");
     return dir;
@@ -123,6 +127,42 @@ TEST_CASE("rve materials: an unfinished run or an uncalibrated matrix strength i
     CHECK(contains(message_of([] { rve_materials_from(parameters_dir("crackle_test_rve_mat_nostrength", false)); }),
                         "bond_tensile_strength_Pa"));
     CHECK(contains(message_of([] { rve_materials_from("/nonexistent/crackle"); }), "/nonexistent/crackle"));
+}
+
+TEST_CASE("rve materials: the bonding rule of the files reaches the RVE; two rules, or another one, are refused") {
+    const RveMaterials m = rve_materials_from(parameters_dir("crackle_test_rve_mat_gap", true, true, 0.05, 0.05));
+    CHECK(m.bond_gap_ratio == 0.05);
+    RveSpec spec;
+    CHECK(spec.bonding.gap_ratio == 0.01);
+    with_materials(spec, m);
+    CHECK(spec.bonding.gap_ratio == 0.05);
+    CHECK(spec.materials.matrix_file == m.matrix_file);
+
+    // Materials of one rule with a bonding of another: refused before any work, naming both.
+    FibreLayout layout;
+    layout.box = 10e-6;
+    layout.periodic = false;
+    Packing empty;
+    empty.width = empty.height = 10e-6;
+    const auto other = message_of([&] { assemble_rve(layout, empty, m, BondingSpec{}); });
+    CHECK(contains(other, "gap_ratio 0.01"));
+    CHECK(contains(other, "0.05"));
+    CHECK(contains(other, "matrix.json"));
+
+    // The phases calibrated on different networks: one RVE cannot hold both.
+    const auto mixed = message_of([] { rve_materials_from(parameters_dir("crackle_test_rve_mat_gaps", true, true, 0.05, 0.01)); });
+    CHECK(contains(mixed, "/bond_gap_ratio"));
+    CHECK(contains(mixed, "0.05"));
+    CHECK(contains(mixed, "fibre.json"));
+
+    // A file from before the key was bonded at 0.01, as every shipped result.
+    const auto dir = parameters_dir("crackle_test_rve_mat_legacy");
+    for (const char* f : {"matrix.json", "fibre.json"}) {
+        nlohmann::json j = nlohmann::json::parse(io::read_text_file(dir / f));
+        j.erase("bond_gap_ratio");
+        io::write_file_atomically(dir / f, j.dump());
+    }
+    CHECK(rve_materials_from(dir).bond_gap_ratio == legacy_bond_gap_ratio);
 }
 
 #ifdef CRACKLE_DATA_DIR

@@ -59,6 +59,24 @@ TEST_CASE("parameters.json: what write_parameters writes reads back to the same 
     CHECK(f.shear_strength == fibre_material().shear_strength);
 }
 
+TEST_CASE("parameters.json: the bonding rule reads back; none before the key; a bad one is named") {
+    CHECK(parse_bond_gap_ratio(parameters_text()) == 0.01);  // CalibrationResult's default, as CalibrationOptions'
+    CHECK(parse_bond_gap_ratio(R"({"bond_gap_ratio": 0.05})") == 0.05);
+    CHECK(parse_bond_gap_ratio(R"({"bond_gap_ratio": 0})") == 0.0);
+    CHECK_FALSE(parse_bond_gap_ratio(R"({"alpha": 2})").has_value());
+    for (const char* bad : {R"({"bond_gap_ratio": -0.1})", R"({"bond_gap_ratio": 1.5})", R"({"bond_gap_ratio": null})",
+                            R"({"bond_gap_ratio": "0.05"})"}) {
+        std::string what = "(no ParametersFileError)";
+        try {
+            parse_bond_gap_ratio(bad, "p.json");
+        } catch (const ParametersFileError& e) {
+            what = e.what();
+        }
+        CAPTURE(bad);
+        CHECK(contains(what, "p.json: /bond_gap_ratio"));
+    }
+}
+
 TEST_CASE("parameters.json: every bad input names the key path and the value") {
     const std::string ok = R"("alpha": 2.5, "contact_modulus_Pa": 3e9, "bond_effective_modulus_Pa": 3e9,
         "bond_stiffness_ratio": 2.5, "friction": 0.5, "density_kg_m3": 1200)";

@@ -38,9 +38,10 @@ inline void add_materials_options(CLI::App& app, MaterialsOptions& o) {
                                                      "RVE result on record)");
 }
 
-// The calibrated materials and sigma_0 into `spec` (errors name the folder, file and key).
+// The calibrated materials, their bonding rule and sigma_0 into `spec` (errors name the folder,
+// file and key).
 inline void apply_materials(const MaterialsOptions& o, crackle::specimen::RveSpec& spec) {
-    spec.materials = crackle::specimen::rve_materials_from(o.dir());
+    crackle::specimen::with_materials(spec, crackle::specimen::rve_materials_from(o.dir()));
     spec.bonding.installed.target = o.sigma0;
     spec.spatial_order = o.spatial_order;
 }
@@ -71,7 +72,7 @@ inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::s
     js.set("matrix_bond_modulus_Pa", m.matrix.bond_modulus).set("matrix_stiffness_ratio", m.matrix.bond_stiffness_ratio);
     js.set("matrix_bond_strength_Pa", m.matrix.tensile_strength).set("fibre_bond_modulus_Pa", m.fibre.bond_modulus);
     js.set("fibre_stiffness_ratio", m.fibre.bond_stiffness_ratio);
-    js.set("sigma0_Pa", spec.bonding.installed.target);
+    js.set("sigma0_Pa", spec.bonding.installed.target).set("bond_gap_ratio", spec.bonding.gap_ratio);
     js.set("spatial_order", spec.spatial_order ? 1 : 0);
 }
 // The options that give a case process the same materials.

@@ -63,6 +63,10 @@ crackle_example_test(calibrate_target-E_inf calibrate EXIT nonzero EXPECT "--tar
                      ARGS --target-E inf --out %WORK%/out)
 crackle_example_test(calibrate_gap-ratio_2 calibrate EXIT nonzero EXPECT "--gap-ratio" "2"
                      ARGS --gap-ratio 2 --out %WORK%/out)
+# Parameters probed on another bonding than they were calibrated on: refused, naming both gaps.
+crackle_example_test(calibrate_check_gap_mismatch calibrate EXIT nonzero EXPECT "--gap-ratio 0.01" "0.05" "bond_gap_ratio"
+                     ARGS --material fibre --size-um 10 --gap-ratio 0.01
+                          --check-parameters ${CMAKE_SOURCE_DIR}/data/parameters/gap0.05/fibre.json --out %WORK%/out)
 crackle_example_test(calibrate_rate_negative calibrate EXIT nonzero EXPECT "--strength-rate" "-1"
                      ARGS --strength-rate -1 --out %WORK%/out)
 # A sample too small to calibrate: exits 2 with the numbers, not 0 with a bond strength of 1e17 MPa.

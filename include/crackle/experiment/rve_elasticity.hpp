@@ -105,7 +105,7 @@ inline specimen::RveSpec rve_elasticity_spec(double size_um, std::uint64_t seed,
     s.box = size_um * 1e-6;
     s.seed = seed;
     s.volume_fraction = volume_fraction;
-    s.materials = materials;
+    specimen::with_materials(s, materials);
     s.bonding.installed.target = sigma0;
     return s;
 }

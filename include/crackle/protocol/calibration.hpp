@@ -269,6 +269,7 @@ inline CalibrationResult calibrate(std::span<const specimen::Packing> packings, 
     CalibrationResult res;
     res.targets = o.targets;
     res.spatial_order = o.spatial_order;
+    res.bond_gap_ratio = o.bond_gap_ratio;
     res.particles = pk.packing.size();
     res.rattlers = pk.rattlers;
     res.installed = pk.installed;

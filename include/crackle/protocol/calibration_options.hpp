@@ -105,6 +105,7 @@ struct CalibrationResult {
     LinearFit strength_line;  // peak stress against bond strength
     double cohesion = NAN;    // Eq 25 of the strength target
     bool spatial_order = false;  // the sample renumbered along a space-filling curve (CalibrationOptions)
+    double bond_gap_ratio = 0.01;  // the samples' bonding rule (CalibrationOptions): the RVE must bond alike
     std::vector<Evaluation> evaluations;
     ShearResult shear;
     bool all_quasi_static = true;

@@ -9,6 +9,9 @@
 //      bond_tensile_strength_Pa, bond_shear_strength_Pa   (null when not calibrated)
 //      friction, density_kg_m3, E_Pa, nu (probe), G_Pa (direct shear), G_probe_Pa (C66),
 //      strength_Pa (what the parameters gave)
+//      bond_gap_ratio           the bonding rule of the calibration's samples (BondingSpec::gap_ratio):
+//                               parameters belong to the bond network they were fitted on, so an
+//                               RVE built from them bonds alike (specimen/rve_materials.hpp)
 //  - evaluations.csv: every test the calibration ran (stage, parameters, results);
 //  - fig6a_*.svg / fig6b_*.svg: E and nu against alpha and against kn (= E_c), from the
 //    evaluations; fig7_strength.svg: peak strength against bond strength with the fitted line.
@@ -92,18 +95,22 @@ inline void write_parameters(const CalibrationResult& r, const std::filesystem::
         .set("nu", r.nu)
         .set("G_Pa", r.G)
         .set("G_probe_Pa", r.G_probe)
-        .set("strength_Pa", r.strength);
+        .set("strength_Pa", r.strength)
+        .set("bond_gap_ratio", r.bond_gap_ratio);
     j.write(path);
 }
 
-// E and nu of each sample (E_Pa_sample1, nu_sample1, ...) and, over two or more, their relative
-// spread (max - min)/mean, standard deviation and standard error of the mean (std/sqrt(n)).
+// E and nu of each sample (E_Pa_sample1, nu_sample1, ...; nu_projected_sample1, ... of the
+// isotropic projection) and, over two or more, their relative spread (max - min)/mean, standard
+// deviation and standard error of the mean (std/sqrt(n)).
 inline void add_sample_spread(io::JsonSummary& j, const std::vector<ElasticProbe>& each) {
     j.set("samples", each.size());
-    std::vector<double> E, nu;
+    std::vector<double> E, nu, nu_projected;
     for (std::size_t k = 0; k < each.size(); ++k) {
+        const double np = each[k].tangent.isotropic_projection().nu;
         j.set(fmt::format("E_Pa_sample{}", k + 1), each[k].E).set(fmt::format("nu_sample{}", k + 1), each[k].nu);
-        E.push_back(each[k].E), nu.push_back(each[k].nu);
+        j.set(fmt::format("nu_projected_sample{}", k + 1), np);
+        E.push_back(each[k].E), nu.push_back(each[k].nu), nu_projected.push_back(np);
     }
     if (each.size() < 2) return;
     const auto put = [&](const std::string& name, const std::vector<double>& v) {
@@ -117,6 +124,7 @@ inline void add_sample_spread(io::JsonSummary& j, const std::vector<ElasticProbe
     };
     put("E", E);
     put("nu", nu);
+    put("nu_projected", nu_projected);
 }
 
 inline io::JsonSummary summary_json(const CalibrationResult& r) {
@@ -182,7 +190,8 @@ inline std::vector<std::string> calibration_problems(const CalibrationResult& r,
 // as a flat summary.
 inline io::JsonSummary probe_summary(const ElasticProbe& p, const CalibrationSample& sample) {
     io::JsonSummary js;
-    js.set("E_Pa", p.E).set("nu", p.nu).set("C11_Pa", p.tangent.C11).set("C22_Pa", p.tangent.C22);
+    js.set("E_Pa", p.E).set("nu", p.nu).set("nu_projected", p.tangent.isotropic_projection().nu);
+    js.set("C11_Pa", p.tangent.C11).set("C22_Pa", p.tangent.C22);
     js.set("C12_Pa", p.tangent.C12).set("C66_Pa", p.tangent.C66).set("particles", sample.packing.size());
     js.set("wall_stress_before_Pa", sample.installed.before).set("wall_stress_after_Pa", sample.installed.after);
     // The bond network the probe saw: the seed-to-seed scatter of nu is read against it.

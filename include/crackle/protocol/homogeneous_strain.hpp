@@ -63,6 +63,14 @@ struct TangentStiffness {
         const double c = 0.5 * (C11 + C22);
         return {(c * c - C12 * C12) / c, C12 / c};
     }
+    // E and nu of the isotropic projection (the nearest isotropic stiffness, C66 included): bulk
+    // K = (C11 + C22 + 2 C12)/4, shear mu = (C11 + C22 - 2 C12)/8 + C66/2, E = 4 K mu/(K + mu),
+    // nu = (K - mu)/(K + mu). Blind to which axis is stiffer, so a packing's anisotropy, which
+    // scatters isotropic_part()'s nu from seed to seed, does not enter it (data/parameters/README.md).
+    Isotropic isotropic_projection() const {
+        const double K = 0.25 * (C11 + C22 + 2.0 * C12), mu = 0.125 * (C11 + C22 - 2.0 * C12) + 0.5 * C66;
+        return {4.0 * K * mu / (K + mu), (K - mu) / (K + mu)};
+    }
     // The 2D isotropic relation G = (C11 - C12)/2, with C11 the mean of C11 and C22.
     double isotropic_shear() const { return 0.25 * (C11 + C22) - 0.5 * C12; }
     double isotropy_error() const { return C66 / isotropic_shear() - 1.0; }

@@ -6,7 +6,8 @@
 // (JSON allows it, but which value won would be a guess), a missing required key, a value
 // that is not a number, out of range, or a derived key (particle_kn_N_m, particle_ks_N_m)
 // inconsistent with the moduli it follows from. Unknown keys are ignored (results the file
-// also carries, E_Pa and the like).
+// also carries, E_Pa and the like). The bonding rule (/bond_gap_ratio) is read apart, by
+// read_bond_gap_ratio: it belongs to the specimen, not to the material.
 #include "crackle/core/error.hpp"
 #include "crackle/io/file.hpp"
 #include "crackle/specimen/bonding.hpp"
@@ -16,6 +17,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -104,6 +106,24 @@ inline BondedMaterial parse_parameters_json(std::string_view text, std::string_v
 
 inline BondedMaterial read_parameters_json(const std::filesystem::path& path, const BondedMaterial& defaults = {}) {
     return parse_parameters_json(io::read_text_file(path), path.string(), defaults);
+}
+
+// Every parameters.json written before the file recorded its bonding rule came from samples
+// bonded at this gap ratio (BondingSpec's default then and now).
+inline constexpr double legacy_bond_gap_ratio = 0.01;
+
+// The bonding rule the parameters were calibrated on: /bond_gap_ratio in [0, 1]; none when the
+// file predates the key (then it came from legacy_bond_gap_ratio, unless its run said otherwise).
+inline std::optional<double> parse_bond_gap_ratio(std::string_view text, std::string_view source = "<text>") {
+    const auto j = detail::parse_json_unique(text, source);
+    if (!j.is_object()) throw ParametersFileError(fmt::format("{}: must be a JSON object, got {}", source, j.type_name()));
+    const detail::ParameterReader in{j, source};
+    if (!in.has("bond_gap_ratio")) return std::nullopt;
+    return in.number("bond_gap_ratio", 0.0, 1.0, false);
+}
+
+inline std::optional<double> read_bond_gap_ratio(const std::filesystem::path& path) {
+    return parse_bond_gap_ratio(io::read_text_file(path), path.string());
 }
 
 }  // namespace crackle::specimen

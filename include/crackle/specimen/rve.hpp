@@ -57,6 +57,14 @@ struct RveSpec {
     bool spatial_order = false;
 };
 
+// The materials into `s`, and the bonding rule they were calibrated with (RveMaterials::
+// bond_gap_ratio; built-in materials keep s.bonding's).
+inline RveSpec& with_materials(RveSpec& s, const RveMaterials& m) {
+    s.materials = m;
+    if (std::isfinite(m.bond_gap_ratio)) s.bonding.gap_ratio = m.bond_gap_ratio;
+    return s;
+}
+
 struct RveCounts {
     std::size_t fibres = 0;
     std::size_t particles = 0, fibre_particles = 0, matrix_particles = 0;
@@ -179,6 +187,10 @@ inline Rve assemble_rve(FibreLayout layout, Packing packing, const RveMaterials&
     if (layout.periodic)
         throw InvalidArgument("RVE: the fibre layout is periodic but the RVE is wall-bounded; generate it with "
                               "periodic = false");
+    if (std::isfinite(mat.bond_gap_ratio) && bs.gap_ratio != mat.bond_gap_ratio)
+        throw InvalidArgument(fmt::format("RVE: bonding gap_ratio {} differs from the {} the materials were calibrated "
+                                          "at ({}); bond alike (specimen::with_materials)", bs.gap_ratio,
+                                          mat.bond_gap_ratio, mat.matrix_file));
     require_positive("matrix density", mat.matrix.density);
     require_positive("fibre density", mat.fibre.density);
     Rve rve;

@@ -8,6 +8,8 @@
 //  - The interface as the paper states (4.1, Eq 25): the fibre's calibrated stiffness, strength =
 //    the cohesion c = Y_mc (1 - sin phi) / (2 cos phi), phi 23 deg, of the matrix's calibrated
 //    compressive strength (the file's strength_Pa, the verified Y_mc), in both modes.
+//  - The bonding rule: both files' /bond_gap_ratio (0.01 when a file predates the key) must agree;
+//    the RVE is bonded by it (RveSpec via with_materials, rve.hpp).
 // The shipped files live in the source tree's data/parameters (CRACKLE_DATA_DIR, set by CMake).
 #include "crackle/core/error.hpp"
 #include "crackle/io/json.hpp"
@@ -45,6 +47,9 @@ struct RveMaterials {
     std::string matrix_file = "(built-in Table 2 / Table 1 values, not calibrated)";
     std::string fibre_file = "(built-in Table 2 values, not calibrated)";
     double matrix_compressive_strength = materials::matrix_table1.compressive_strength;  // Pa, Y_mc behind the interface
+    // The gap ratio both files were calibrated at (parameters_io.hpp): the RVE must be bonded by
+    // the same rule (assemble_rve refuses another). NaN for the built-in values: no rule to keep.
+    double bond_gap_ratio = NAN;
 };
 
 // data/parameters of the source tree; throws when the build did not say where it is.
@@ -75,6 +80,15 @@ inline RveMaterials rve_materials_from(const std::filesystem::path& dir) {
     const detail::ParameterReader in{j, mf.string()};
     m.matrix_compressive_strength = in.number("strength_Pa", 0.0, INFINITY);
     m.fibre = read_parameters_json(ff, fibre_material());
+    // One bonding rule for the whole RVE: the two phases' parameters belong to the networks they
+    // were fitted on, and bond_pairs has one gap ratio.
+    const double matrix_gap = parse_bond_gap_ratio(text, mf.string()).value_or(legacy_bond_gap_ratio),
+                 fibre_gap = read_bond_gap_ratio(ff).value_or(legacy_bond_gap_ratio);
+    if (matrix_gap != fibre_gap)
+        throw ParametersFileError(fmt::format("{}: /bond_gap_ratio: the matrix was calibrated on samples bonded at gap "
+                                              "ratio {}, the fibre ({}) at {}; an RVE has one bonding rule, so "
+                                              "calibrate both alike", mf.string(), matrix_gap, ff.string(), fibre_gap));
+    m.bond_gap_ratio = matrix_gap;
     m.interface = interface_material(m.fibre, m.matrix_compressive_strength);
     m.matrix_file = std::filesystem::absolute(mf).lexically_normal().string();
     m.fibre_file = std::filesystem::absolute(ff).lexically_normal().string();
