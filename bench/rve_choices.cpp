@@ -226,7 +226,7 @@ int main(int argc, char** argv) {
         spec.packing.porosity = porosity;
         spec.packing.threads = spec.bonding.threads = threads;
         spec.bonding.installed.target = sigma0;
-        spec.materials = specimen::shipped_rve_materials();
+        specimen::with_materials(spec, specimen::shipped_rve_materials());
         const specimen::Rve rve = specimen::make_rve(spec);
         std::fprintf(stderr, "RVE #%llu %g um: %zu particles, %zu interface pairs (%zu fibre-fibre), %zu matrix bonds; "
                              "wall stress %.3g MPa before bonding; %.1f s\n",

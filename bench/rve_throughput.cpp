@@ -203,7 +203,7 @@ int main(int argc, char** argv) {
         specimen::RveSpec spec;
         spec.box = size_um * 1e-6;
         spec.seed = seed;
-        spec.materials = specimen::shipped_rve_materials();
+        specimen::with_materials(spec, specimen::shipped_rve_materials());
         spec.spatial_order = spatial_order;
         const auto cache = std::filesystem::absolute(argv[0]).parent_path() /
                            fmt::format("rve_packing_{:g}um_seed{}.csv", size_um, seed);
