@@ -15,7 +15,7 @@ function(crackle_example_test name target)
   endif()
   add_test(NAME example_${name}
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${target}> "-DARGS=${T_ARGS}" -DEXPECT_RC=${T_EXIT}
-                   "-DEXPECT=${T_EXPECT}" -DWORK=${CRACKLE_WORK}/${name} -DROW=${row} -DSETUP=${T_SETUP}
+                   "-DEXPECT=${T_EXPECT}" -DSRC=${CMAKE_SOURCE_DIR} -DWORK=${CRACKLE_WORK}/${name} -DROW=${row} -DSETUP=${T_SETUP}
                    "-DCHECK_SUMMARY=${T_SUMMARY}" "-DCHECK_FILES=${T_FILES}" -DTIMEOUT=${T_TIMEOUT} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_example.cmake)
   set(labels examples)
   if(row)

@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.20)
 # One ctest: runs an example and checks how it ended.
 #   -DEXE=<program> -DARGS=<;-list> -DEXPECT_RC=<code|nonzero> -DEXPECT=<;-list of texts the output must hold>
-#   -DWORK=<scratch folder, emptied first> -DROW=<file for this case's row in docs/reliability.md>
+#   -DSRC=<source tree, shown relative in the row> -DWORK=<scratch folder, emptied first> -DROW=<file for this case's row in docs/reliability.md>
 #   -DSETUP=unfinished_run: WORK/unfinished is left as a killed run leaves it (RUNNING, packing.csv)
 #   -DSETUP=user_folder: WORK/user holds a file no run wrote
 #   -DCHECK_SUMMARY=<;-list of keys>: the run's summary.json (ARGS' --out) must hold them and complete: true
@@ -78,6 +78,10 @@ if(ROW)
   string(REPLACE "${WORK}" "DIR" first "${first}")
   string(REPLACE "|" "\\|" first "${first}")
   string(REPLACE "${WORK}" "DIR" shown "${ARGS}")
+  if(SRC)  # files of the source tree as a user in its root types them
+    string(REPLACE "${SRC}/" "" first "${first}")
+    string(REPLACE "${SRC}/" "" shown "${shown}")
+  endif()
   string(REPLACE ";" " " shown "${shown}")
   get_filename_component(program "${EXE}" NAME)
   file(WRITE "${ROW}" "| `${program} ${shown}` | ${rc} | ${first} |\n")
