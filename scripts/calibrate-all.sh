@@ -38,6 +38,13 @@ fi
 for run in matrix fibre fibre_check_seed2 fibre_check_seed3; do
   grep -q '"complete": true' "$out/$run/summary.json" || { echo "calibrate-all: $out/$run is not complete" >&2; exit 1; }
 done
+# The folder's gap is the one its runs recorded, not the environment's (ASSEMBLE_ONLY may be
+# given another GAP than the runs were made with); both phases must agree.
+gap_of() { sed -n 's/.*"bond_gap_ratio": *\([0-9.eE+-]*\).*/\1/p' "$1"; }
+gap=$(gap_of "$out/matrix/parameters.json")
+fibre_gap=$(gap_of "$out/fibre/parameters.json")
+[ -n "$gap" ] || { echo "calibrate-all: $out/matrix/parameters.json records no bond_gap_ratio" >&2; exit 1; }
+[ "$gap" = "$fibre_gap" ] || { echo "calibrate-all: matrix bonded at gap $gap, fibre at '$fibre_gap'" >&2; exit 1; }
 mkdir -p "$dest"
 cp "$out/matrix/parameters.json" "$dest/matrix.json"
 cp "$out/matrix/summary.json" "$dest/matrix.summary.json"

@@ -76,16 +76,23 @@ TEST_CASE("root finder: iteration limit and errors") {
 
 namespace {
 
-// A 10 um radius-expansion sample (about 370 discs), made once.
-const protocol::CalibrationSample& small_sample() {
-    static const protocol::CalibrationSample bp = [] {
+// A 10 um radius-expansion packing (about 370 discs), made once.
+const specimen::Packing& small_packing() {
+    static const specimen::Packing packed = [] {
         specimen::PackingSpec spec;
         spec.width = 10e-6;
         spec.seed = 3;
         spec.contact_modulus = 3e9;
         spec.density = 1200.0;
-        return protocol::make_calibration_sample(specimen::pack_radius_expansion(spec), protocol::calibration_bonding(1));
+        return specimen::pack_radius_expansion(spec);
     }();
+    return packed;
+}
+
+// Its calibration sample, made once.
+const protocol::CalibrationSample& small_sample() {
+    static const protocol::CalibrationSample bp =
+        protocol::make_calibration_sample(small_packing(), protocol::calibration_bonding(1));
     return bp;
 }
 
@@ -184,12 +191,7 @@ TEST_CASE("calibration: a stage that misses its tolerance fails with its evaluat
 }
 
 TEST_CASE("calibration: its parameters probed on a fresh sample of the packing give its E and nu (the seed check)") {
-    specimen::PackingSpec spec;
-    spec.width = 10e-6;
-    spec.seed = 3;
-    spec.contact_modulus = 3e9;
-    spec.density = 1200.0;
-    const auto packed = specimen::pack_radius_expansion(spec);
+    const auto& packed = small_packing();
     auto o = quiet();
     o.comparison_tests = false;
     const auto r = protocol::calibrate(packed, 1200.0, o);
@@ -213,12 +215,7 @@ TEST_CASE("calibration: its parameters probed on a fresh sample of the packing g
 }
 
 TEST_CASE("calibration: bond_gap_ratio reaches the sample's bonding, and a wider gap bonds more pairs") {
-    specimen::PackingSpec spec;
-    spec.width = 10e-6;
-    spec.seed = 3;
-    spec.contact_modulus = 3e9;
-    spec.density = 1200.0;
-    const auto packed = specimen::pack_radius_expansion(spec);
+    const auto& packed = small_packing();
     auto o = quiet();
     const auto narrow = protocol::calibration_sample(packed, 1200.0, o);
     o.bond_gap_ratio = 0.05;
