@@ -56,8 +56,9 @@ int main(int argc, char** argv) {
         ->check(number_in(0.01, 100.0))->capture_default_str();
     app.add_option("--dt-factor", dt_factor, "dt / critical step; > 1 uses density scaling (default 2: bench/time_step_error)")->check(number_in(0.01, 100.0))->capture_default_str();
     auto* gap_opt = app.add_option("--gap-ratio", gap_ratio, "bond pairs with gap < this x the smaller radius; recorded in "
-                                   "parameters.json, and RVEs built from it are bonded alike. With --check-parameters: "
-                                   "the file's /bond_gap_ratio where it has one")->check(number_in(0.0, 1.0))->capture_default_str();
+                                   "parameters.json, and RVEs built from it are bonded alike (the shipped data/parameters: "
+                                   "0.05, scripts/calibrate-all.sh). With --check-parameters: the file's "
+                                   "/bond_gap_ratio where it has one")->check(number_in(0.0, 1.0))->capture_default_str();
     app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing's walls before bonding; 0: as packed")->check(number_in(0.0))->capture_default_str();
     app.add_option("--probe-strain", probe_strain, "amplitude of the homogeneous strain probes that measure E and nu")->check(number_in(1e-7, 1e-2))->capture_default_str();
     app.add_option("--probe-relax", probe_relax, "unbalanced-force ratio each probe's interior is relaxed to")

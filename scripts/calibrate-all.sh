@@ -1,25 +1,26 @@
 #!/usr/bin/env bash
 # Regenerates the shipped calibration, data/parameters/ (read by specimen::rve_materials_from):
 #   matrix: 63 um sample (the paper's), seed 1: E, nu on the small-strain tangent, Y_mc 120 MPa;
-#   fibre:  40 um samples, E and nu on the mean of seeds 1-3 (nu spreads 2.5-3.7 % over seeds
-#           at 40-80 um, so no single seed converges it: data/parameters/README.md); then the
-#           parameters probed on seeds 2 and 3 (they reproduce the calibration's per-seed values).
+#   fibre:  40 um samples, E and nu on the mean of seeds 1-3 (one seed's nu is its sample's
+#           anisotropy: data/parameters/README.md); then the parameters probed on seeds 2 and 3
+#           (they reproduce the calibration's per-seed values).
 # Each calibrate run must end complete (targets met) or this script stops. The folder is then a
 # run folder of its own: summary.json says complete and names the runs it was assembled from.
-# The samples are bonded at GAP (bond gap ratio, recorded in each parameters.json; RVEs built from
-# the folder are bonded alike) and numbered in placement order (--creation-order), as the shipped
-# files were made before the space-filling-curve order existed.
+# The samples are bonded at GAP (bond gap ratio, default 0.05: the pairs the sigma_0 shrink opens
+# stay bonded, data/parameters/README.md; recorded in each parameters.json, and RVEs built from the
+# folder are bonded alike) and numbered in placement order (--creation-order), as the first
+# shipped files were made before the space-filling-curve order existed.
 #   scripts/calibrate-all.sh                 (BUILD=build THREADS=2 OUT=out/calibrate-all)
 #   ASSEMBLE_ONLY=1 scripts/calibrate-all.sh (the runs exist under OUT: only copy them)
-#   GAP=0.05 FIBRE_ALPHA_BRACKET="2 4" DEST=data/parameters/gap0.05 OUT=out/calibrate-gap0.05 \
-#     scripts/calibrate-all.sh               (the size-independent fibre set, data/parameters/README.md)
+#   GAP=0.01 FIBRE_ALPHA_BRACKET="1.15 1.3" DEST=data/parameters/gap0.01 OUT=out/calibrate-gap0.01 \
+#     scripts/calibrate-all.sh               (the set shipped as default until session 18)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD:-$root/build}
 out=${OUT:-$root/out/calibrate-all}
 threads=${THREADS:-2}
-gap=${GAP:-0.01}
-read -r -a bracket <<< "${FIBRE_ALPHA_BRACKET:-1.15 1.3}"
+gap=${GAP:-0.05}
+read -r -a bracket <<< "${FIBRE_ALPHA_BRACKET:-2 4}"
 dest=${DEST:-$root/data/parameters}
 cal=$build/examples/calibrate
 [ -x "$cal" ] || { echo "calibrate-all: $cal not built (ninja -C $build calibrate)" >&2; exit 1; }

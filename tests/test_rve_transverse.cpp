@@ -54,12 +54,14 @@ TEST_CASE("rve compression: a seeded RVE fails with the strength and modulus it 
     // band, not physics: 3 % admits a change of record spacing or summation order, not of a law.
     // Summation order (a bonded pair's contact in its bond's pass, engine/pair_links.hpp) moved
     // them from 104.05 MPa, 6.757 GPa. The peak watched at every step, not only at records,
-    // then from 104.48 MPa (the largest record, which it still is).
+    // then from 104.48 MPa (the largest record, which it still is). The shipped set bonded at
+    // 0.05 r (session 18; data/parameters/README.md) from 104.48 / 104.73 MPa, 6.746 GPa: more
+    // bonds and interface pairs, a stiffer RVE (+13 %), nearly the same peak.
     MESSAGE("compression: strength ", r.curve.strength, " (largest record ", r.curve.record_strength, ") E ", r.curve.modulus);
     CHECK(r.curve.record_strength <= r.curve.strength);
-    CHECK(r.curve.record_strength == doctest::Approx(104.48e6).epsilon(0.03));
-    CHECK(r.curve.strength == doctest::Approx(104.73e6).epsilon(0.03));
-    CHECK(r.curve.modulus == doctest::Approx(6.746e9).epsilon(0.03));
+    CHECK(r.curve.record_strength == doctest::Approx(105.63e6).epsilon(0.03));
+    CHECK(r.curve.strength == doctest::Approx(105.75e6).epsilon(0.03));
+    CHECK(r.curve.modulus == doctest::Approx(7.641e9).epsilon(0.03));
     CHECK(r.curve.strain_at_peak > 0.0);
     CHECK(r.curve.failure_strain > r.curve.strain_at_peak);
     // The failure record really lies 20 % below the peak, and none before it after the peak.
@@ -250,8 +252,11 @@ TEST_CASE("rve shear: the normal servo keeps sigma22 near 0 at the peak, a fixed
     // moved them from 15.14 / 17.95 MPa: a small RVE's peak turns on single cascades. Summation
     // order (a bonded pair's contact in its bond's pass) then from 15.47 / 19.68 MPa, and the
     // peak watched at every step from 15.43 / 19.60 MPa (the largest records, as they still are).
-    CHECK(pure.curve.strength == doctest::Approx(15.47e6).epsilon(0.03));
-    CHECK(fixed.curve.strength == doctest::Approx(19.62e6).epsilon(0.03));
+    // The shipped set bonded at 0.05 r (session 18) from 15.47 / 19.62 MPa (-13 / -17 %; its matrix
+    // bonds are 25 % weaker for the same Y_mc). Not the 63 um trend at converged rates, where shear
+    // rose 13 % (docs/rve_experiments.md, sessions 17-18): a pin of this RVE, not a result.
+    CHECK(pure.curve.strength == doctest::Approx(13.49e6).epsilon(0.03));
+    CHECK(fixed.curve.strength == doctest::Approx(16.27e6).epsilon(0.03));
     for (const auto* r : {&pure, &fixed}) CHECK(r->curve.record_strength <= r->curve.strength);
 }
 

@@ -181,16 +181,17 @@ TEST_CASE("rve: sigma_0 is installed in the final materials before bonding") {
 }
 
 #ifdef CRACKLE_DATA_DIR
-// The bonding rule travels with the calibration: the set calibrated at 0.05 r bonds the same
-// packing at 0.05 r (more pairs of every kind), and a spec that asks for another gap is refused.
+// The bonding rule travels with the calibration: the shipped set (calibrated at 0.05 r) bonds the
+// same packing at 0.05 r, more pairs of every kind than the 0.01 r set, and a spec that asks for
+// another gap than its folder's is refused.
 TEST_CASE("rve: built from a parameters folder, the RVE is bonded at the gap the folder was calibrated at") {
-    RveSpec shipped = small(1), wide = small(1);
-    shipped.bonding.installed.target = wide.bonding.installed.target = 1e6;
-    with_materials(shipped, shipped_rve_materials());
-    with_materials(wide, rve_materials_from(default_parameters_dir() / "gap0.05"));
-    CHECK(shipped.bonding.gap_ratio == 0.01);
+    RveSpec narrow = small(1), wide = small(1);
+    narrow.bonding.installed.target = wide.bonding.installed.target = 1e6;
+    with_materials(narrow, rve_materials_from(default_parameters_dir() / "gap0.01"));
+    with_materials(wide, shipped_rve_materials());
+    CHECK(narrow.bonding.gap_ratio == 0.01);
     REQUIRE(wide.bonding.gap_ratio == 0.05);
-    const Rve a = make_rve(shipped), b = make_rve(wide);
+    const Rve a = make_rve(narrow), b = make_rve(wide);
     MESSAGE("15 um RVE #1 bonds at 0.01 / 0.05 r: matrix " << a.counts.matrix_bonds << " / " << b.counts.matrix_bonds
                                                           << ", fibre " << a.counts.fibre_bonds << " / " << b.counts.fibre_bonds
                                                           << ", interface " << a.counts.interface_pairs << " / "

@@ -29,8 +29,9 @@ struct MaterialsOptions {
 
 inline void add_materials_options(CLI::App& app, MaterialsOptions& o) {
     app.add_option("--parameters", o.parameters, "folder of matrix.json and fibre.json (a finished calibration run "
-                                                 "folder); default: the shipped data/parameters; data/parameters/gap0.05 "
-                                                 "is the set bonded at 0.05 r. The RVE is bonded by the files' gap")
+                                                 "folder); default: the shipped data/parameters (bonded at 0.05 r); "
+                                                 "data/parameters/gap0.01 is the set bonded at 0.01 r. The RVE is "
+                                                 "bonded by the files' gap")
         ->check(CLI::ExistingDirectory);
     app.add_option("--sigma0", o.sigma0, "isotropic stress (Pa) installed on the packing walls before bonding; 0: as packed")
         ->check(number_in(0.0))->capture_default_str();

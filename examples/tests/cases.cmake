@@ -66,7 +66,7 @@ crackle_example_test(calibrate_gap-ratio_2 calibrate EXIT nonzero EXPECT "--gap-
 # Parameters probed on another bonding than they were calibrated on: refused, naming both gaps.
 crackle_example_test(calibrate_check_gap_mismatch calibrate EXIT nonzero EXPECT "--gap-ratio 0.01" "0.05" "bond_gap_ratio"
                      ARGS --material fibre --size-um 10 --gap-ratio 0.01
-                          --check-parameters ${CMAKE_SOURCE_DIR}/data/parameters/gap0.05/fibre.json --out %WORK%/out)
+                          --check-parameters ${CMAKE_SOURCE_DIR}/data/parameters/fibre.json --out %WORK%/out)
 crackle_example_test(calibrate_rate_negative calibrate EXIT nonzero EXPECT "--strength-rate" "-1"
                      ARGS --strength-rate -1 --out %WORK%/out)
 # A sample too small to calibrate: exits 2 with the numbers, not 0 with a bond strength of 1e17 MPa.
@@ -220,12 +220,13 @@ if(TARGET biaxial_envelope)
                              s2_C3/summary.json s2_B0.3/summary.json
                        ARGS --tiny --seeds 2 --workers 2 --quiet --out %WORK%/out)
   # Stage 3: proportional loading along the rays through the path-A and path-B points (paths.csv).
-  # At 5e-5 per transit: at --tiny's 2e-4 the 15 um RVE's stress noise left the tension-side ray
-  # 18 % off at the peak, which is reported as a failed case (test_biaxial covers the drives).
+  # At 3e-5 per transit: at --tiny's 2e-4 the 15 um RVE's stress noise left the tension-side ray
+  # 18 % off at the peak, which is reported as a failed case (test_biaxial covers the drives); on
+  # the set bonded at 0.05 r (session 18) 5e-5 left it 14.4 % off, 3e-5 7.1 % (held_tolerance 10 %).
   crackle_example_test(envelope_compare_paths biaxial_envelope EXIT 0 EXPECT "7 of 7 cases" NO_ROW TIMEOUT 400
                        SUMMARY cases paths_compared paths_radius_ratio_min paths_radius_ratio_max
                        FILES envelope.csv paths.csv s1_PA0.3/summary.json s1_PB0.3/curve.csv s1_PB0.3/damage.svg
-                       ARGS --tiny --compare-paths --rate 5e-5 --workers 2 --quiet --out %WORK%/out)
+                       ARGS --tiny --compare-paths --rate 3e-5 --workers 2 --quiet --out %WORK%/out)
 endif()
 
 # The RVE-size study (Fig 9): bad sizes, fractions and folders refused by name; one 25 um RVE

@@ -46,8 +46,9 @@ struct BondingSpec {
     // 0.16: 38 MPa, m 0.9952, 6657 -> 6156 bonds; at the examples' 0.17: 1.75 MPa, m 0.99991,
     // 6551 -> 6547). Kept on purpose: the calibration samples were bonded the same way (matrix
     // m 0.9973, fibre 0.9955), and their parameters belong to that network; bonding the RVE by
-    // the packed gaps alone would make it denser than what was calibrated. Changing the rule
-    // means changing it for both and recalibrating data/parameters.
+    // the packed gaps alone would make it denser than what was calibrated. The shipped calibration
+    // (data/parameters) was made at 0.05, wide enough that the shrink no longer decides which
+    // pairs are bonded; with_materials (rve.hpp) sets a spec to its files' gap.
     double gap_ratio = 0.01;    // bond pairs with gap < this x min(r_i, r_j)
     int min_bonds = 2;          // the rattler rule applies below this
     Rattlers rattlers = Rattlers::bond_to_neighbours;
