@@ -31,6 +31,11 @@ target_include_directories(crackle INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(crackle INTERFACE Eigen3::Eigen fmt::fmt nlohmann_json::nlohmann_json)
+# Value-preserving floating-point flags: math functions need not set errno (crackle never reads
+# it; sqrt then needs no branch to the library) and operations may be assumed not to trap
+# (crackle never enables traps), which lets GCC vectorise the integrator's loops. Results are
+# the same bits with or without them (docs/benchmarks.md, session 19).
+target_compile_options(crackle INTERFACE $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-fno-math-errno -fno-trapping-math>)
 # The shipped calibration (data/parameters) of a build from the source tree; an installed
 # crackle has none and asks for the folder (specimen::default_parameters_dir).
 target_compile_definitions(crackle INTERFACE $<BUILD_INTERFACE:CRACKLE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data">)

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <limits>
 
 namespace crackle {
 
@@ -39,27 +40,35 @@ struct Leapfrog {
         const double* __restrict inv_mass = p.inv_mass.data();
         const double* __restrict radius = p.radius.data();
         const std::uint8_t* __restrict fixity = p.fixity.data();
-        bool bad = false;
-        double xsum = 0.0;  // non-finite if any position is (positions never approach overflow)
+        // Two passes, each of which GCC vectorises (with -fno-trapping-math, set by the crackle
+        // target): the update, then the stability check. In one loop the mix of the byte-wide
+        // fixity and a wide flag defeats the vectoriser; the flag is set by an `if`, the form it
+        // turns into a select. The arithmetic is the same, so the states are the same bits.
+        const Dp damp = damping;  // a local copy: through `this` GCC does not vectorise the loop
         for (std::size_t i = begin; i < end; ++i) {
             const unsigned fix = fixity[i];
             const double m = mass[i];
             const double scale = inv_mass[i] * dt;
-            double step2 = 0.0;
             for (int d = 0; d < D; ++d) {
                 const std::size_t k = D * i + d;
                 const double free = static_cast<double>(!(fix & (1u << d)));
-                const double vn = v[k] + free * damping.damped(f[k] + fe[k], v[k], m) * scale;
+                const double vn = v[k] + free * damp.damped(f[k] + fe[k], v[k], m) * scale;
                 v[k] = vn;
                 x[k] += vn * dt;
-                xsum += x[k];
-                step2 += vn * vn;
+            }
+        }
+        std::uint64_t bad = 0;
+        for (std::size_t i = begin; i < end; ++i) {
+            double step2 = 0.0;
+            for (int d = 0; d < D; ++d) {
+                const std::size_t k = D * i + d;
+                step2 += v[k] * v[k];
+                if (!(std::abs(x[k]) <= std::numeric_limits<double>::max())) bad = 1;  // NaN fails too
             }
             // A particle that moves more than its radius in one step has already gone
             // unstable, long before it turns into NaN (a NaN fails the comparison too).
-            bad |= !(step2 * dt * dt < radius[i] * radius[i]);
+            if (!(step2 * dt * dt < radius[i] * radius[i])) bad = 1;
         }
-        bad |= !std::isfinite(xsum);
         if constexpr (P::has_rotation) {
             const double* __restrict inertia = p.inertia.data();
             const double* __restrict inv_inertia = p.inv_inertia.data();
@@ -80,9 +89,10 @@ struct Leapfrog {
                     const std::size_t k = R * i + d;
                     const double wn = w[k] + free * damping.damped(t[k], w[k], inertia[i]) * scale;
                     w[k] = wn;
-                    bad |= !(std::abs(wn) * dt < 1.0);  // more than a radian a step is unstable
                 }
             }
+            for (std::size_t k = R * begin; k < R * end; ++k)
+                if (!(std::abs(w[k]) * dt < 1.0)) bad = 1;  // more than a radian a step is unstable
         }
         if (!bad) return -1;
         for (std::size_t i = begin; i < end; ++i) {
