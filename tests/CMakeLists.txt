@@ -145,4 +145,36 @@ if(Python3_Interpreter_FOUND)
            COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '1.11e-5 dt 0.8' --reference '3.7e-6 dt 0.4' --errors strength --require-default-on-front --md \"$3\"; test $? -eq 3"
                    ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv
                    ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_63um_strength.md)
+  # On today's default (bonded at 0.05 r, session 19): 63 um RVE #1 against its 3x slower runs at
+  # half the step (docs/results/gap0.05_63um/). The data files must be what their run folders give.
+  set(g05 ${pareto_data}/gap0.05)
+  set(g05_runs ${PROJECT_SOURCE_DIR}/docs/results/gap0.05_63um)
+  add_test(NAME rve_pareto_gap0.05_compression_rows_from_runs
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/pareto_rows.py
+                   ${g05_runs}/compression_rve1_rate3.7e-6_dt0.4 ${g05_runs}/compression_rve1
+                   ${g05_runs}/pareto/tc_r3.33e-5_dt0.8 ${g05_runs}/pareto/tc_r2e-5_dt0.8 ${g05_runs}/pareto/tc_r2e-5_dt1
+                   --check ${g05}/compression_63um.csv)
+  add_test(NAME rve_pareto_gap0.05_shear_rows_from_runs
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/pareto_rows.py
+                   ${g05_runs}/shear_rve1_rate3.7e-6_dt0.5 ${g05_runs}/shear_rve1_rate3.7e-6 ${g05_runs}/shear_rve1
+                   ${g05_runs}/pareto/sh_r3.33e-5_dt1 ${g05_runs}/pareto/sh_r2e-5_dt1
+                   --check ${g05}/shear_63um.csv)
+  foreach(errors strength strength,modulus,failure_strain)
+    string(REPLACE "," "_" tag ${errors})
+    add_test(NAME rve_pareto_gap0.05_compression_63um_${tag}_default_on_front
+             COMMAND ${Python3_EXECUTABLE} ${pareto} ${g05}/compression_63um.csv --default "1.11e-5 dt 0.8"
+                     --reference "3.7e-6 dt 0.4" --errors ${errors} --require-default-on-front
+                     --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_gap0.05_compression_63um_${tag}.md)
+  endforeach()
+  add_test(NAME rve_pareto_gap0.05_shear_63um_strength_modulus_default_on_front
+           COMMAND ${Python3_EXECUTABLE} ${pareto} ${g05}/shear_63um.csv --default "1.11e-5 dt 1"
+                   --reference "3.7e-6 dt 0.5" --errors strength,modulus --require-default-on-front
+                   --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_gap0.05_shear_63um_strength_modulus.md)
+  # A must-fail (exit 3): with the failure strain counted, 2e-5 at dt 1 ties the default's 3.6 %
+  # in fewer steps. Both fail one record (1.33e-4 strain, 3.6 % of it) after the reference: the
+  # failure strain is resolved to a record, so this is a tie at the resolution, not a ranking.
+  add_test(NAME rve_pareto_gap0.05_shear_63um_all_errors_default_off_front
+           COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '1.11e-5 dt 1' --reference '3.7e-6 dt 0.5' --require-default-on-front --md \"$3\"; test $? -eq 3"
+                   ${Python3_EXECUTABLE} ${pareto} ${g05}/shear_63um.csv
+                   ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_gap0.05_shear_63um.md)
 endif()
