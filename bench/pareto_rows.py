@@ -8,13 +8,15 @@ not typed in.
 Each folder must hold a complete run (summary.json with "complete": true) of the same test,
 size and seed, on the same calibration (gap, matrix bond strength, fibre bond modulus); the
 rows come out in the order given, labelled "<strain_per_transit> dt <dt_factor>" (1.11e-5 dt
-0.8). Exit 2 with the folder named where one is missing, incomplete or different.
+0.8). Exit 2 with the folder named where one is missing, unreadable, incomplete, different or
+holds a value that is not a positive finite number.
 
   --check CSV: compare instead of print: exit 1, naming the first row that differs, unless the
   CSV's rows (its # comment lines aside) are exactly these (a data file that drifted from its runs).
 """
 import argparse
 import json
+import math
 import os
 import re
 import sys
@@ -37,14 +39,23 @@ def row_of(run):
     path = os.path.join(run, "summary.json")
     if not os.path.isfile(path):
         fail(f"{run}: no summary.json")
-    with open(path) as f:
-        s = json.load(f)
+    try:
+        with open(path) as f:
+            s = json.load(f)
+    except (OSError, ValueError) as e:
+        fail(f"{path}: not readable as JSON ({e})")
     if s.get("complete") is not True:
         fail(f"{run}: the run did not reach final failure (complete = {s.get('complete')})")
     test = s.get("test")
     modulus = s.get("E_Pa") if test == "compression" else s.get("G_Pa")
     if modulus is None:
         fail(f"{run}: no modulus ({'E_Pa' if test == 'compression' else 'G_Pa'}) in summary.json")
+    for k in ("strain_per_transit", "dt_factor", "steps", "strength_Pa", "strain_at_peak", "failure_strain"):
+        v = s.get(k)
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v) or v <= 0:
+            fail(f"{path}: '{k}' = {v!r} (need a positive finite number)")
+    if not (isinstance(modulus, (int, float)) and math.isfinite(modulus) and modulus > 0):
+        fail(f"{path}: modulus = {modulus!r} (need a positive finite number)")
     rate, dt = float(s["strain_per_transit"]), float(s["dt_factor"])
     key = (test, s.get("size_um"), s.get("seed"), s.get("bond_gap_ratio"),
            s.get("matrix_bond_strength_Pa"), s.get("fibre_bond_modulus_Pa"))
@@ -82,8 +93,11 @@ def main():
     if args.check is None:
         print("\n".join(lines))
         return
-    with open(args.check) as f:
-        data = [line.rstrip("\n") for line in f if not line.startswith("#") and line.strip()]
+    try:
+        with open(args.check) as f:
+            data = [line.rstrip("\n") for line in f if not line.startswith("#") and line.strip()]
+    except OSError as e:
+        fail(f"--check {args.check}: {e.strerror}")
     for k in range(max(len(lines), len(data))):
         want = lines[k] if k < len(lines) else "(no row)"
         got = data[k] if k < len(data) else "(no row)"
