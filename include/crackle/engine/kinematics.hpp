@@ -24,7 +24,7 @@ struct Kinematics {
         double distance;
         double gap;
     };
-    Separation separation(std::uint32_t i, std::uint32_t j) const {
+    [[gnu::always_inline]] Separation separation(std::uint32_t i, std::uint32_t j) const {
         Separation s;
         const Vec<D> dx = x[j] - x[i];
         const double d2 = dx.squaredNorm();
@@ -43,21 +43,36 @@ struct Kinematics {
     PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j, double dt) const {
         return geometry(i, j, dt, separation(i, j));
     }
-    // The rest of the geometry from a separation already computed (the same numbers).
-    PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j, double dt, const Separation& s) const {
+    // The rest of the geometry from a separation already computed (the same numbers). Both are
+    // forced inline: GCC's inliner otherwise outlines them from some pair loops as they grow.
+    [[gnu::always_inline]] PairGeometry<D> geometry(std::uint32_t i, std::uint32_t j, double dt,
+                                                    const Separation& s) const {
         PairGeometry<D> g;
         g.distance = s.distance;
         g.normal = s.normal;
         g.radius_i = r[i];
         g.radius_j = r[j];
         g.gap = s.gap;
-        g.relative_velocity = v[j] - v[i];
-        if constexpr (Rotation) {
+        if constexpr (Rotation && D == 2) {
+            // The general lines below written out in scalars, the same operations in the same
+            // order (the same bits): through Eigen's two-lane packets GCC spent 3-5 % of a step's
+            // instructions on shuffles here (docs/benchmarks.md, session 20).
+            const double li = g.radius_i + 0.5 * g.gap, lj = g.radius_j + 0.5 * g.gap;
+            const double nx = s.normal.x(), ny = s.normal.y();
+            const double wi = w[i], wj = w[j];
+            const double sjx = -wj * (-lj * ny), sjy = wj * (-lj * nx);  // spin_velocity(w_j, -l_j n)
+            const double six = -wi * (li * ny), siy = wi * (li * nx);    // spin_velocity(w_i, l_i n)
+            const double dvx = v[j].x() - v[i].x(), dvy = v[j].y() - v[i].y();
+            g.relative_velocity = Vec<D>(dvx + (sjx - six), dvy + (sjy - siy));
+            g.relative_spin = wj - wi;
+        } else if constexpr (Rotation) {
+            g.relative_velocity = v[j] - v[i];
             const double li = g.radius_i + 0.5 * g.gap, lj = g.radius_j + 0.5 * g.gap;
             g.relative_velocity +=
                 spin_velocity(w[j], (-lj * g.normal).eval()) - spin_velocity(w[i], (li * g.normal).eval());
             g.relative_spin = w[j] - w[i];
         } else {
+            g.relative_velocity = v[j] - v[i];
             g.relative_spin = zero_spin<D>();
         }
         g.dt = dt;
