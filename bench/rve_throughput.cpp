@@ -234,9 +234,9 @@ int main(int argc, char** argv) {
         fmt::print("  {} contact pairs, {} of them touching\n", contacts.active_count(), touching);
 #ifndef CRACKLE_BENCH_BASELINE
         fmt::print("  {} contacts computed in their bond's pass (engine/pair_links.hpp)\n", base.linked_contacts());
-#endif
         fmt::print("  wait policy {} (chosen from the load at start unless OMP_WAIT_POLICY or GOMP_SPINCOUNT is "
                    "set; engine/wait_policy_start.hpp)\n", crackle::wait_policy_in_effect());
+#endif
         fmt::print("  built in {:.1f} s (packing {} {:.1f} s, bonding {:.1f} s)\n", pack_s + bond_s,
                    cached ? "read from cache" : "made and cached", pack_s, bond_s);
         fmt::print("  critical step {:.4g} s; dt = {:g} x critical = {:.4g} s, density scaling: {} particles, "
