@@ -51,9 +51,10 @@ int main(int argc, char** argv) {
     app.add_option("--elastic-rate", elastic_rate, "strain rate of the elastic tests (1/s); 0: 3e-5 strain per wave transit")->check(number_in(0.0))->capture_default_str();
     app.add_option("--strength-rate", strength_rate, "strain rate of the strength tests (1/s); 0: 3e-4 strain per wave transit")->check(number_in(0.0))->capture_default_str();
     app.add_option("--expected-strength-ratio", strength_ratio, "Y_mc / bond strength expected of the first strength "
-                                                               "run (63 um matrix: 1.21-1.25; 30 um: 1.12); a run "
+                                                               "run; 0: as measured at --gap-ratio (63 um matrix: "
+                                                               "1.23 at 0.01, 1.60 at 0.05, linear between); a run "
                                                                "within 2 % of the target ends the stage")
-        ->check(number_in(0.01, 100.0))->capture_default_str();
+        ->check(number_in(0.0, 100.0))->capture_default_str();
     app.add_option("--dt-factor", dt_factor, "dt / critical step; > 1 uses density scaling (default 2: bench/time_step_error)")->check(number_in(0.01, 100.0))->capture_default_str();
     auto* gap_opt = app.add_option("--gap-ratio", gap_ratio, "bond pairs with gap < this x the smaller radius; recorded in "
                                    "parameters.json, and RVEs built from it are bonded alike (the shipped data/parameters: "

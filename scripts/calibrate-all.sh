@@ -26,8 +26,11 @@ cal=$build/examples/calibrate
 [ -x "$cal" ] || { echo "calibrate-all: $cal not built (ninja -C $build calibrate)" >&2; exit 1; }
 
 if [ "${ASSEMBLE_ONLY:-0}" != 1 ]; then
+  # The first strength run at Y_mc / 1.23, as when both shipped matrices were made: calibrate's own
+  # first guess follows the gap since session 20 (1.60 at 0.05 r) and lands in one run on another
+  # bond strength within the 2 % tolerance (75.0 MPa for 121.3 against the shipped 73.85 for 118.2).
   "$cal" --material matrix --size-um 63 --seed 1 --gap-ratio "$gap" --creation-order --threads "$threads" \
-         --out "$out/matrix"
+         --expected-strength-ratio "${MATRIX_STRENGTH_RATIO:-1.23}" --out "$out/matrix"
   "$cal" --material fibre --size-um 40 --seed 1 --samples 3 --alpha-bracket "${bracket[@]}" --gap-ratio "$gap" \
          --creation-order --threads "$threads" --out "$out/fibre"
   for seed in 2 3; do  # the gap is the file's

@@ -5,11 +5,14 @@
 #include "test_support.hpp"
 
 #include "crackle/numeric/root_finding.hpp"
+#include "crackle/io/json.hpp"
 #include "crackle/protocol/calibration.hpp"
+#include "crackle/specimen/parameters_io.hpp"
 
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -237,7 +240,7 @@ TEST_CASE("calibration: bad strength-chain options are refused by name, NaN and 
     };
     for (const double bad : {0.0, -1.0, double(NAN), double(INFINITY)}) {
         CAPTURE(bad);
-        refused([&](auto& o) { o.expected_strength_ratio = bad; }, "expected_strength_ratio");
+        if (bad != 0.0) refused([&](auto& o) { o.expected_strength_ratio = bad; }, "expected_strength_ratio");
         refused([&](auto& o) { o.strength_factors = {1.0, bad}; }, "strength_factors");
     }
     for (const double bad : {-1.0, 1.5, double(NAN), double(INFINITY)}) {
@@ -253,8 +256,50 @@ TEST_CASE("calibration: bad strength-chain options are refused by name, NaN and 
     auto ok = quiet();
     ok.first_bond_strength = 0.0;  // 0: from the expected ratio
     ok.strength_intercept_share = 0.0;  // 0: through the origin
+    ok.expected_strength_ratio = 0.0;   // 0: from the bond gap ratio
     CHECK_NOTHROW(protocol::check(ok));
 }
+
+TEST_CASE("calibration: the first strength run follows the bond gap, by hand") {
+    using protocol::expected_strength_ratio_for;
+    // The two measured points, and linear between them in the gap ratio; constant outside.
+    CHECK(expected_strength_ratio_for(0.01) == 1.23);
+    CHECK(expected_strength_ratio_for(0.05) == 1.60);
+    CHECK(expected_strength_ratio_for(0.03) == doctest::Approx(1.415).epsilon(1e-12));
+    CHECK(expected_strength_ratio_for(0.0) == 1.23);
+    CHECK(expected_strength_ratio_for(0.5) == 1.60);
+    auto o = quiet();
+    o.targets.strength = 120e6;
+    o.bond_gap_ratio = 0.05;
+    CHECK(protocol::detail::first_bond_strength(o) == doctest::Approx(75e6).epsilon(1e-12));  // 120 / 1.60
+    o.bond_gap_ratio = 0.01;
+    CHECK(protocol::detail::first_bond_strength(o) == doctest::Approx(120e6 / 1.23).epsilon(1e-12));
+    o.expected_strength_ratio = 1.5;  // given: the gap no longer matters
+    CHECK(protocol::detail::first_bond_strength(o) == doctest::Approx(80e6).epsilon(1e-12));
+    o.first_bond_strength = 70e6;  // given: overrides both
+    CHECK(protocol::detail::first_bond_strength(o) == 70e6);
+}
+
+#ifdef CRACKLE_DATA_DIR
+TEST_CASE("calibration: the first guess of the bond strength is within the strength tolerance of both shipped "
+          "matrices' calibrated ones") {
+    // Each shipped matrix calibration's own Y_mc / σ̄c against the ratio the first run would use at
+    // its bond gap: a recalibration that moves it more than the 2 % tolerance (so the first run
+    // would miss and cost the factor pair and a fit) fails here.
+    for (const char* sub : {"", "gap0.01"}) {
+        const auto dir = std::filesystem::path(CRACKLE_DATA_DIR) / "parameters" / sub;
+        CAPTURE(dir.string());
+        const auto summary = io::read_flat_json(dir / "matrix.summary.json");
+        const double gap =
+            specimen::read_bond_gap_ratio(dir / "matrix.json").value_or(specimen::legacy_bond_gap_ratio);
+        const double ratio = summary.at("strength_Pa") / summary.at("bond_strength_Pa");
+        CAPTURE(gap);
+        CAPTURE(ratio);
+        const double tolerance = protocol::CalibrationOptions{}.strength_tolerance;
+        CHECK(std::abs(ratio / protocol::expected_strength_ratio_for(gap) - 1.0) < tolerance);
+    }
+}
+#endif
 
 TEST_CASE("calibration: the first strength run's prediction of the bond strength, by hand") {
     // The line through (100 MPa, 50 MPa) with intercept 0.06 x 120 = 7.2 MPa reaches 120 MPa at

@@ -90,7 +90,10 @@ inline Evaluation strength_run(const CalibrationSample& pk, const CalibrationOpt
     return {CalibrationStage::strength, m, std::move(r)};
 }
 inline double first_bond_strength(const CalibrationOptions& o) {
-    return o.first_bond_strength > 0.0 ? o.first_bond_strength : o.targets.strength / o.expected_strength_ratio;
+    if (o.first_bond_strength > 0.0) return o.first_bond_strength;
+    const double ratio = o.expected_strength_ratio > 0.0 ? o.expected_strength_ratio
+                                                         : expected_strength_ratio_for(o.bond_gap_ratio);
+    return o.targets.strength / ratio;
 }
 // σ̄c* from one run (s0, y0): the line through it with intercept share x the target Y; through
 // the origin where that line would not rise.

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -52,9 +53,9 @@ struct CalibrationOptions {
     LoadSettings strength{0.0, 3e-4, 0.15, 2.0, 0.8, 0.1, 0.5};
     // The first strength run is at σ̄c = target / expected_strength_ratio: a run within the
     // tolerance of the target is the calibration, so a good guess ends the stage after one run.
-    // Y_mc/σ̄c measured on the 63 um matrix sample, seed 1: 1.212 (placement order) and 1.249
-    // (curve order); 1.23 lands both within 2 %. first_bond_strength > 0 overrides it.
-    double expected_strength_ratio = 1.23;
+    // 0: the ratio measured at this bond_gap_ratio (expected_strength_ratio_for, below).
+    // first_bond_strength > 0 overrides both.
+    double expected_strength_ratio = 0.0;
     double first_bond_strength = 0.0;  // σ̄c of the first strength run; 0: from expected_strength_ratio
     // When the first run misses, σ̄c* is predicted by the line through it whose intercept is
     // strength_intercept_share x the target (Y(σ̄c) does not pass through the origin: friction
@@ -127,12 +128,23 @@ private:
     CalibrationResult result_;
 };
 
+// Y_mc / σ̄c of the 63 um matrix sample (seed 1) calibrated to 120 MPa: bonded at 0.01 r 1.212
+// (placement order) and 1.249 (curve order), where 1.23 lands both within 2 %; bonded at 0.05 r
+// 1.601 (placement order, data/parameters: 118.2 MPa at 73.85). Linear in the gap ratio between
+// the two, constant outside: a first guess, which the strength chain corrects when it misses.
+// The guess matters for the cost: at 0.05 r, 1.23 took five strength runs where 1.60 needs one.
+inline double expected_strength_ratio_for(double bond_gap_ratio) {
+    constexpr double narrow_gap = 0.01, narrow_ratio = 1.23, wide_gap = 0.05, wide_ratio = 1.60;
+    const double t = std::clamp((bond_gap_ratio - narrow_gap) / (wide_gap - narrow_gap), 0.0, 1.0);
+    return narrow_ratio + t * (wide_ratio - narrow_ratio);
+}
+
 inline void check(const CalibrationOptions& o) {
     require_positive("target E (Pa)", o.targets.youngs_modulus);
     require_in_range("target nu", o.targets.poisson_ratio, 1e-3, 0.999);
     require_in_range("calibration tolerance", o.tolerance, 1e-6, 0.2);
     require_in_range("calibration strength_tolerance", o.strength_tolerance, 1e-6, 0.5);
-    require_positive("calibration expected_strength_ratio", o.expected_strength_ratio);
+    require_non_negative("calibration expected_strength_ratio", o.expected_strength_ratio);  // 0: from the gap
     require_in_range("calibration strength_intercept_share", o.strength_intercept_share, 0.0, 0.5);
     for (const double f : o.strength_factors) require_positive("calibration strength_factors", f);
     require_non_negative("calibration first_bond_strength (Pa)", o.first_bond_strength);
