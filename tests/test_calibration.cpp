@@ -241,6 +241,7 @@ TEST_CASE("calibration: bad strength-chain options are refused by name, NaN and 
     for (const double bad : {0.0, -1.0, double(NAN), double(INFINITY)}) {
         CAPTURE(bad);
         if (bad != 0.0) refused([&](auto& o) { o.expected_strength_ratio = bad; }, "expected_strength_ratio");
+        refused([&](auto& o) { o.expected_strength_ratio = 1e-3; }, "expected_strength_ratio");  // not 0, absurd
         refused([&](auto& o) { o.strength_factors = {1.0, bad}; }, "strength_factors");
     }
     for (const double bad : {-1.0, 1.5, double(NAN), double(INFINITY)}) {

@@ -144,7 +144,9 @@ inline void check(const CalibrationOptions& o) {
     require_in_range("target nu", o.targets.poisson_ratio, 1e-3, 0.999);
     require_in_range("calibration tolerance", o.tolerance, 1e-6, 0.2);
     require_in_range("calibration strength_tolerance", o.strength_tolerance, 1e-6, 0.5);
-    require_non_negative("calibration expected_strength_ratio", o.expected_strength_ratio);  // 0: from the gap
+    if (o.expected_strength_ratio != 0.0)  // 0: from the gap; else a ratio a strength run could give
+        require_in_range("calibration expected_strength_ratio (0: from the gap)", o.expected_strength_ratio,
+                         0.01, 100.0);
     require_in_range("calibration strength_intercept_share", o.strength_intercept_share, 0.0, 0.5);
     for (const double f : o.strength_factors) require_positive("calibration strength_factors", f);
     require_non_negative("calibration first_bond_strength (Pa)", o.first_bond_strength);
