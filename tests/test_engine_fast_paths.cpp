@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <numbers>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 using namespace crackle;
@@ -303,7 +304,14 @@ using Three = Model<Dim<2>, storage::SoA, neighbour::CellList,
                     integrate::Leapfrog<damping::None>>;
 using ContactSet = PairSet<law::LinearContact, 2>;
 
-Three stretched_lattice(law::ContactMode mode) {
+// The laws of the composition, bonds listed before the contact law: a bond that breaks in its
+// pass hands its contact back before the contact's pass of the same step.
+using BondsFirst = Model<Dim<2>, storage::SoA, neighbour::CellList,
+                         Laws<law::ParallelBond, law::SofteningInterface, law::LinearContact>,
+                         integrate::Leapfrog<damping::None>>;
+
+template <class M = Three>
+M stretched_lattice(law::ContactMode mode) {
     const double r = 1e-3;
     const auto lat = specimen::make_hex_lattice({10, 10, r, 2500.0, 0});
     law::LinearContact lc(law::ContactMaterial{2e8, 8e7, 0.5});
@@ -317,7 +325,10 @@ Three stretched_lattice(law::ContactMode mode) {
     im.effective_modulus = 1e8;
     im.tensile_strength = 1e5;
     im.shear_strength = 1e5;
-    Three m(lc, law::ParallelBond(bm), law::SofteningInterface(im));
+    M m = [&] {
+        if constexpr (std::is_same_v<M, Three>) return M(lc, law::ParallelBond(bm), law::SofteningInterface(im));
+        else return M(law::ParallelBond(bm), law::SofteningInterface(im), lc);
+    }();
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (const auto& x : lat.positions) {
@@ -330,8 +341,8 @@ Three stretched_lattice(law::ContactMode mode) {
     }
     for (std::size_t i = 0; i < m.size(); ++i) m.particles().spin[i] = 20.0 * u(rng);
     for (const auto& [i, j] : lat.neighbours) {
-        if (i % 5 == 0 || j % 5 == 0) m.bond<law::SofteningInterface>(i, j);
-        else m.bond<law::ParallelBond>(i, j);
+        if (i % 5 == 0 || j % 5 == 0) m.template bond<law::SofteningInterface>(i, j);
+        else m.template bond<law::ParallelBond>(i, j);
     }
     m.use_critical_fraction(0.5);
     return m;
@@ -415,7 +426,15 @@ Loads engine_loops(Three& m, bool threaded, std::vector<law::LinearContact::Stat
         scatter_pair_forces(b, kin, dt, l.f.data(), l.t.data(), none, hook(std::integral_constant<std::size_t, 1>{}));
         scatter_pair_forces(s, kin, dt, l.f.data(), l.t.data(), none, hook(std::integral_constant<std::size_t, 2>{}));
     } else {
-        c.prepare_slots(n), b.prepare_slots(n), s.prepare_slots(n);
+        // The CSR as the engine builds it (engine/gather_slots.hpp): the contact pass writes only
+        // the slots of the contacts it lists, and the gather reads only those.
+        if constexpr (Linked) {
+            const auto skip = links.hook<0>(c, b, s);
+            c.prepare_slots(n, links.pass_key(c, b, s), [&](std::size_t k) { return c.removed[k] || skip.skips(k); });
+        } else {
+            c.prepare_slots(n);
+        }
+        b.prepare_slots(n), s.prepare_slots(n);
         std::vector<PendingOutcome> out;
         compute_pair_slots(c, kin, dt, out, 0, hook(std::integral_constant<std::size_t, 0>{}));
         compute_pair_slots(b, kin, dt, out, 1, hook(std::integral_constant<std::size_t, 1>{}));
@@ -536,4 +555,22 @@ TEST_CASE("fast paths: the fused composition steps to the same bits on 1 and 2 t
         CHECK(a.events().events()[e].step == b.events().events()[e].step);
         CHECK(a.events().events()[e].i == b.events().events()[e].i);
     }
+}
+
+TEST_CASE("fast paths: with the bond laws before the contact law, 1 and 2 threads step to the same bits through "
+          "breaks, and a broken bond's contact acts once in the step it breaks") {
+    BondsFirst a = stretched_lattice<BondsFirst>(law::ContactMode::always);
+    BondsFirst b = stretched_lattice<BondsFirst>(law::ContactMode::always);
+    b.set_threads(2);
+    for (int step = 0; step < 300; ++step) {
+        CAPTURE(step);
+        a.step(), b.step();
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            REQUIRE(same_bits(a.particles().position[i].x(), b.particles().position[i].x()));
+            REQUIRE(same_bits(a.particles().position[i].y(), b.particles().position[i].y()));
+            REQUIRE(same_bits(a.particles().spin[i], b.particles().spin[i]));
+        }
+    }
+    CHECK(a.pair_set<law::ParallelBond>().removed_count() > 0);
+    CHECK(a.events().size() == b.events().size());
 }

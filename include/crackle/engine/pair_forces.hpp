@@ -43,9 +43,12 @@ template <class OnOutcome>
 // What a pair loop does beside its own law: nothing by default; engine/pair_links.hpp's hooks
 // skip pairs that another law's pass computes (skips(k)) and add a linked partner's result,
 // from the same geometry, to a pair's own (add_partner(k, g, r)).
+// A hook with lists_pairs runs its pass over list[0, count) (ascending pair indices) in place of
+// every pair: engine/pair_links.hpp's contact pass, where most contacts are computed elsewhere.
 struct NoLinks {
     static constexpr bool skips_pairs = false;
     static constexpr bool adds_partners = false;
+    static constexpr bool lists_pairs = false;
     bool skips(std::size_t) const { return false; }
     template <int D>
     void add_partner(std::size_t, const PairGeometry<D>&, PairResult<D>&) const {}
@@ -106,8 +109,11 @@ void scatter_pair_forces(PairSet<Law, D>& set, const Kinematics<D, R>& kin, doub
     const typename Law::Params* __restrict params = set.params.data();
     typename Law::State* __restrict state = set.state.data();
     const std::uint8_t* __restrict removed = set.removed.data();
-    const std::size_t n = set.size();
-    for (std::size_t k = 0; k < n; ++k) {
+    std::size_t n = set.size();
+    if constexpr (Links::lists_pairs) n = links.count;
+    for (std::size_t e = 0; e < n; ++e) {
+        std::size_t k = e;
+        if constexpr (Links::lists_pairs) k = links.list[e];
         if (removed[k]) continue;
         const auto i = first[k], j = second[k];
         PairGeometry<D> g;
@@ -131,16 +137,19 @@ void scatter_pair_forces(PairSet<Law, D>& set, const Kinematics<D, R>& kin, doub
 // Compute every pair into its result slot (a removed or skipped pair's slot is zero). Outcomes
 // are appended to `outcomes` (this thread's list) in pair order. Call set.prepare_slots()
 // before, outside the parallel region. No barrier at the end (nowait): the caller's
-// barrier comes before the gather.
+// barrier comes before the gather. With a listing hook only the listed pairs' slots are written:
+// the CSR must leave the others out (engine/gather_slots.hpp does).
 template <class Law, int D, bool R, class Links = NoLinks>
 void compute_pair_slots(PairSet<Law, D>& set, const Kinematics<D, R>& kin, double dt,
                         std::vector<PendingOutcome>& outcomes, std::uint8_t law_index, const Links& links = {}) {
-    const auto n = static_cast<std::int64_t>(set.size());
+    std::int64_t n = static_cast<std::int64_t>(set.size());
+    if constexpr (Links::lists_pairs) n = static_cast<std::int64_t>(links.count);
 #ifdef _OPENMP
 #pragma omp for schedule(static) nowait
 #endif
     for (std::int64_t kk = 0; kk < n; ++kk) {
-        const auto k = static_cast<std::size_t>(kk);
+        std::size_t k = static_cast<std::size_t>(kk);
+        if constexpr (Links::lists_pairs) k = links.list[k];
         PairGeometry<D> g;
         PairResult<D> r;
         if (set.removed[k] ||

@@ -3,8 +3,9 @@
 // first contact law that a bond law also holds is linked to that bond pair: the bond's pass
 // computes the contact from the bond's geometry (the same bits the contact's own pass would
 // compute) and adds it to the bond's result before one scatter; the contact's pass skips it.
-// The contact's own pass takes it back the moment its bond is marked removed (a break, or by
-// hand): the skip asks the bond's removed flag each step, so no bookkeeping follows a break.
+// The contact's own pass runs over a list of the contacts no live bond computes, made again at
+// the step's start whenever a bond was removed since (a break, or by hand), so a broken bond's
+// contact is back in its own pass from the next step on, whichever law comes first.
 //
 // Links are a function of the pair lists alone (removed bonds are linked too: their removed
 // flag hands the contact back), made again whenever a set's PairSet::layout_version changes:
@@ -27,14 +28,19 @@ namespace crackle {
 
 inline constexpr std::uint32_t no_link = std::numeric_limits<std::uint32_t>::max();
 
-// The contact pass's hook: skips a contact whose bond (live) computes it.
+// The contact pass's hook: the pass runs over `list`, the contacts that no live bond computes,
+// as they stood when the step began (PairLinks::refresh); skips(c) is the same test on the
+// flags as they are now, for building the gather's CSR and for counting.
 template <std::size_t N>
 struct SkipLinkedContacts {
-    static constexpr bool skips_pairs = true;
+    static constexpr bool skips_pairs = false;
     static constexpr bool adds_partners = false;
+    static constexpr bool lists_pairs = true;
     const std::uint8_t* __restrict owner_law;    // per contact: the bond law's index, or N
     const std::uint32_t* __restrict owner_pair;  // per contact: the bond pair
     std::array<const std::uint8_t*, N> removed;  // per law: its removed flags (bond laws)
+    const std::uint32_t* __restrict list;        // the contacts the pass computes, ascending
+    std::size_t count;
     [[gnu::always_inline]] bool skips(std::size_t c) const {
         const auto l = owner_law[c];
         return l != N && !removed[l][owner_pair[c]];
@@ -48,6 +54,7 @@ template <class Contact, int D>
 struct AddLinkedContact {
     static constexpr bool skips_pairs = false;
     static constexpr bool adds_partners = true;
+    static constexpr bool lists_pairs = false;
     const std::uint32_t* __restrict contact_of;  // per bond pair: its contact, or no_link
     const Contact* law;
     const typename Contact::Params* __restrict params;
@@ -79,17 +86,44 @@ public:
     static constexpr std::size_t contact_index = find_contact();  // N: no contact law
     static constexpr bool enabled = contact_index < N && any_bond() && !breaks[contact_index < N ? contact_index : 0];
 
-    // Link again if any set's pair list changed since the last call. Serial.
+    // Link again if any set's pair list changed since the last call, and list the contacts the
+    // contact pass computes if any bond was removed since. Serial; call as a step begins. A bond
+    // that breaks during the step hands its contact back at the next refresh, whatever the laws'
+    // order: in the step it breaks its contact acts once, in the bond's pass (the threaded step
+    // removes broken pairs only after its passes, so it behaves the same).
     void refresh(const PairSet<L, D>&... sets) {
         if constexpr (enabled) {
             std::array<std::uint64_t, N> now{sets.layout_version()...};
             std::array<std::size_t, N> sizes{sets.size()...};
-            if (now == versions_ && sizes == sizes_) return;
-            link(sets...);
-            ++generation_;
-            versions_ = now;
-            sizes_ = sizes;
+            if (now != versions_ || sizes != sizes_) {
+                link(sets...);
+                ++generation_;
+                versions_ = now;
+                sizes_ = sizes;
+            }
+            const auto key = pass_key(sets...);
+            if (pass_listed_ && key == pass_key_) return;
+            const auto& contacts = std::get<contact_index>(std::forward_as_tuple(sets...));
+            const SkipLinkedContacts<N> skip{owner_law_.data(), owner_pair_.data(), {removed_of(sets)...}, nullptr, 0};
+            contact_pass_.clear();
+            for (std::size_t c = 0; c < contacts.size(); ++c)
+                if (!contacts.removed[c] && !skip.skips(c)) contact_pass_.push_back(static_cast<std::uint32_t>(c));
+            pass_key_ = key;
+            pass_listed_ = true;
         }
+    }
+
+    // What decides which contacts the contact pass computes (and the gather's CSR leaves out):
+    // the contacts' removed count, the bonds' removed count, the links' generation.
+    std::array<std::uint64_t, 3> pass_key(const PairSet<L, D>&... sets) const {
+        std::uint64_t contacts_removed = 0, bonds_removed = 0;
+        std::size_t law = 0;
+        ([&](const auto& s) {
+            if (law == contact_index) contacts_removed = s.removed_count();
+            else if (std::remove_cvref_t<decltype(s.law)>::source == PairSource::bonds) bonds_removed += s.removed_count();
+            ++law;
+        }(sets), ...);
+        return {contacts_removed, bonds_removed, generation_};
     }
 
     // The hook for law I's pass; valid until the sets change (refresh first).
@@ -98,7 +132,8 @@ public:
         if constexpr (!enabled) {
             return NoLinks{};
         } else if constexpr (I == contact_index) {
-            return SkipLinkedContacts<N>{owner_law_.data(), owner_pair_.data(), {removed_of(sets)...}};
+            return SkipLinkedContacts<N>{owner_law_.data(), owner_pair_.data(), {removed_of(sets)...},
+                                         contact_pass_.data(), contact_pass_.size()};
         } else if constexpr (sources[I] == PairSource::bonds) {
             auto& c = std::get<contact_index>(std::forward_as_tuple(sets...));
             return AddLinkedContact<std::remove_cvref_t<decltype(c.law)>, D>{contact_of_[I].data(), &c.law,
@@ -133,6 +168,9 @@ private:
     std::array<std::vector<Key>, N> sorted_;  // each bond law's pairs by (i, j), kept while its list is
     std::array<std::uint64_t, N> sorted_version_{};
     std::uint64_t generation_ = 0;
+    std::vector<std::uint32_t> contact_pass_;  // the contacts the contact pass computes, ascending
+    std::array<std::uint64_t, 3> pass_key_{};
+    bool pass_listed_ = false;
 
     template <class Set>
     static const std::uint8_t* removed_of(const Set& s) {
