@@ -259,3 +259,32 @@ TEST_CASE("checkpoint: damaged, foreign and mismatched checkpoints are refused")
         check_identical(*s.model, *t.model);
     }
 }
+
+TEST_CASE("checkpoint: the same values give the same bytes, whatever a struct's padding held") {
+    using State = law::LinearContact::State;  // two doubles and a bool: seven bytes of padding
+    static_assert(sizeof(State) > 2 * sizeof(double) + sizeof(bool));
+    auto written = [](unsigned char garbage) {
+        std::vector<State> v(3);
+        std::memset(static_cast<void*>(v.data()), garbage, v.size() * sizeof(State));
+        for (std::size_t k = 0; k < v.size(); ++k) {
+            v[k].normal_force = 1.5 * static_cast<double>(k);
+            v[k].shear_force = -0.25;
+            v[k].sliding = k == 1;
+        }
+        io::ByteWriter w;
+        w.put(v);
+        w.put(v[1]);
+        return w.bytes();
+    };
+    const std::string a = written(0xAB), b = written(0xCD);
+    CHECK(a.size() == sizeof(std::uint64_t) + 4 * sizeof(State));
+    CHECK(a == b);
+    // And the values survive the round trip.
+    io::ByteReader r(a, "padding test");
+    std::vector<State> back;
+    r.get(back);
+    REQUIRE(back.size() == 3);
+    CHECK(back[2].normal_force == 3.0);
+    CHECK(back[1].sliding);
+    CHECK(r.take<State>().shear_force == -0.25);
+}

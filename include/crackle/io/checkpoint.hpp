@@ -65,6 +65,30 @@ char* bytes_of(T* v) {
     if constexpr (EigenFixed<T>) return reinterpret_cast<char*>(v->data());
     else return reinterpret_cast<char*>(v);
 }
+
+// A struct's padding bytes hold whatever its last copy left there, so two runs that computed the
+// same values wrote different files (and checksums). Written values have their padding zeroed,
+// where the compiler can say where it is; numbers and Eigen vectors have none.
+template <class T>
+inline constexpr bool may_have_padding = std::is_class_v<T> && !EigenFixed<T>;
+
+template <class T>
+void clear_padding_of_appended(std::string& bytes, std::size_t count) {
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_clear_padding)
+    if constexpr (may_have_padding<T>) {
+        char* at = bytes.data() + (bytes.size() - count * sizeof(T));
+        for (std::size_t k = 0; k < count; ++k, at += sizeof(T)) {
+            T v;
+            std::memcpy(static_cast<void*>(&v), at, sizeof(T));
+            __builtin_clear_padding(&v);
+            std::memcpy(at, static_cast<const void*>(&v), sizeof(T));
+        }
+    }
+#endif
+#endif
+    (void)bytes, (void)count;
+}
 }  // namespace detail
 
 class ByteWriter {
@@ -72,6 +96,7 @@ public:
     template <Bytewise T>
     void put(const T& v) {
         bytes_.append(detail::bytes_of(&v), sizeof(T));
+        detail::clear_padding_of_appended<T>(bytes_, 1);
     }
     void put(const std::string& s) {
         put(static_cast<std::uint64_t>(s.size()));
@@ -81,7 +106,10 @@ public:
     void put(const std::vector<T>& v) {
         put(static_cast<std::uint64_t>(v.size()));
         if constexpr (Bytewise<T>) {
-            if (!v.empty()) bytes_.append(detail::bytes_of(v.data()), v.size() * sizeof(T));
+            if (!v.empty()) {
+                bytes_.append(detail::bytes_of(v.data()), v.size() * sizeof(T));
+                detail::clear_padding_of_appended<T>(bytes_, v.size());
+            }
         } else
             for (const auto& x : v) put(x);
     }
