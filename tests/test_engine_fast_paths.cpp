@@ -11,6 +11,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -429,8 +430,10 @@ Loads engine_loops(Three& m, bool threaded, std::vector<law::LinearContact::Stat
         // The CSR as the engine builds it (engine/gather_slots.hpp): the contact pass writes only
         // the slots of the contacts it lists, and the gather reads only those.
         if constexpr (Linked) {
-            const auto skip = links.hook<0>(c, b, s);
-            c.prepare_slots(n, links.pass_key(c, b, s), [&](std::size_t k) { return c.removed[k] || skip.skips(k); });
+            const auto listed = links.contact_pass();
+            c.prepare_slots(n, links.pass_key(c, b, s), [&](std::size_t k) {
+                return !std::binary_search(listed.begin(), listed.end(), static_cast<std::uint32_t>(k));
+            });
         } else {
             c.prepare_slots(n);
         }

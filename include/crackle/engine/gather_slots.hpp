@@ -10,6 +10,7 @@
 #include "crackle/engine/pair_links.hpp"
 #include "crackle/law/concepts.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <tuple>
@@ -26,11 +27,14 @@ void prepare_gather(std::tuple<PairSet<L, D>...>& sets, const PairLinks<D, L...>
             auto& set = std::get<I>(sets);
             const std::uint64_t removed = set.removed_count();
             if constexpr (I == Links::contact_index && Links::enabled) {
-                const auto skip = std::apply([&](auto&... s) { return links.template hook<I>(s...); }, sets);
-                // The same key and test as the contact pass's list (PairLinks::refresh), so the
-                // CSR holds exactly the slots that pass writes.
+                // Left out: every contact the contact pass does not list (PairLinks::refresh), under
+                // the same key, so the CSR holds exactly the slots that pass writes.
+                const auto listed = links.contact_pass();
                 set.prepare_slots(particles, std::apply([&](auto&... s) { return links.pass_key(s...); }, sets),
-                                  [&](std::size_t k) { return set.removed[k] != 0 || skip.skips(k); });
+                                  [&](std::size_t k) {
+                                      return !std::binary_search(listed.begin(), listed.end(),
+                                                                 static_cast<std::uint32_t>(k));
+                                  });
             } else {
                 set.prepare_slots(particles, {removed, 0, 0}, [&](std::size_t k) { return set.removed[k] != 0; });
             }

@@ -21,6 +21,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -29,8 +30,8 @@ namespace crackle {
 inline constexpr std::uint32_t no_link = std::numeric_limits<std::uint32_t>::max();
 
 // The contact pass's hook: the pass runs over `list`, the contacts that no live bond computes,
-// as they stood when the step began (PairLinks::refresh); skips(c) is the same test on the
-// flags as they are now, for building the gather's CSR and for counting.
+// as they stood when the step began (PairLinks::refresh); skips(c) is the test on the flags as
+// they are now, which refresh makes that list with (and linked_count counts with).
 template <std::size_t N>
 struct SkipLinkedContacts {
     static constexpr bool skips_pairs = false;
@@ -112,6 +113,9 @@ public:
             pass_listed_ = true;
         }
     }
+
+    // The contacts the contact pass computes, ascending, as of the last refresh.
+    std::span<const std::uint32_t> contact_pass() const { return contact_pass_; }
 
     // What decides which contacts the contact pass computes (and the gather's CSR leaves out):
     // the contacts' removed count, the bonds' removed count, the links' generation.

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <concepts>
@@ -79,10 +80,10 @@ void clear_padding_of_appended(std::string& bytes, std::size_t count) {
     if constexpr (may_have_padding<T>) {
         char* at = bytes.data() + (bytes.size() - count * sizeof(T));
         for (std::size_t k = 0; k < count; ++k, at += sizeof(T)) {
-            T v;
-            std::memcpy(static_cast<void*>(&v), at, sizeof(T));
-            __builtin_clear_padding(&v);
-            std::memcpy(at, static_cast<const void*>(&v), sizeof(T));
+            alignas(T) unsigned char copy[sizeof(T)];  // T need not be default-constructible
+            std::memcpy(copy, at, sizeof(T));
+            __builtin_clear_padding(std::launder(reinterpret_cast<T*>(copy)));
+            std::memcpy(at, copy, sizeof(T));
         }
     }
 #endif
