@@ -10,6 +10,7 @@
 #include "crackle/io/json.hpp"
 #include "crackle/specimen/rve.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -60,9 +61,14 @@ inline std::uint64_t file_digest(const std::string& path) {
 inline std::string materials_text(const crackle::specimen::RveSpec& spec) {
     const auto& m = spec.materials;
     // The order only when asked, so that folders made before the option resume as they were.
-    return fmt::format("matrix_file {} ({:016x}) fibre_file {} ({:016x}) sigma0 {}{}", m.matrix_file,
+    // The interface reading only when the folder has one, likewise.
+    const std::string iface = m.interface_reading.file.empty()
+                                  ? std::string()
+                                  : fmt::format(" interface_file {} ({:016x})", m.interface_reading.file,
+                                                file_digest(m.interface_reading.file));
+    return fmt::format("matrix_file {} ({:016x}) fibre_file {} ({:016x}) sigma0 {}{}{}", m.matrix_file,
                        file_digest(m.matrix_file), m.fibre_file, file_digest(m.fibre_file), spec.bonding.installed.target,
-                       spec.spatial_order ? " spatial_order 1" : "");
+                       spec.spatial_order ? " spatial_order 1" : "", iface);
 }
 
 // What the RVE was built from and what the installation did, for a run's summary.json.
@@ -76,6 +82,11 @@ inline void set_materials_summary(crackle::io::JsonSummary& js, const crackle::s
     js.set("fibre_stiffness_ratio", m.fibre.bond_stiffness_ratio);
     js.set("sigma0_Pa", spec.bonding.installed.target).set("bond_gap_ratio", spec.bonding.gap_ratio);
     js.set("spatial_order", spec.spatial_order ? 1 : 0);
+    const auto& r = m.interface_reading;
+    js.set("interface_reading", r.name).set("interface_file", r.file.empty() ? std::string("(none)") : r.file);
+    js.set("interface_softening_ratio", m.interface.softening_ratio)
+        .set("interface_never_fails", std::isinf(m.interface.plastic_displacement_limit) ? 1 : 0)
+        .set("interface_strength_basis", crackle::specimen::to_string(r.strength_basis));
 }
 // The options that give a case process the same materials.
 inline std::vector<std::string> materials_args(const MaterialsOptions& o) {

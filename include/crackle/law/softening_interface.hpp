@@ -116,11 +116,17 @@ struct SofteningInterface {
         p.ks = p.kn / m.stiffness_ratio;
         p.tensile_force = m.peak_tensile_force > 0.0 ? m.peak_tensile_force : m.tensile_strength * p.area;
         p.shear_force = m.peak_shear_force > 0.0 ? m.peak_shear_force : m.shear_strength * p.area;
-        p.plastic_limit = m.plastic_displacement_limit > 0.0
-                              ? m.plastic_displacement_limit
-                              : m.softening_ratio * std::max(p.tensile_force / p.kn, p.shear_force / p.ks);
+        p.plastic_limit = plastic_limit_for(m, p);
         p.rest_distance = distance;
         return p;
+    }
+
+    // U of a pair with these peak forces and springs: the material's, or softening_ratio x the
+    // larger elastic displacement at peak.
+    static double plastic_limit_for(const InterfaceMaterial& m, const Params& p) {
+        return m.plastic_displacement_limit > 0.0
+                   ? m.plastic_displacement_limit
+                   : m.softening_ratio * std::max(p.tensile_force / p.kn, p.shear_force / p.ks);
     }
 
     Params make_params(const PairContext& c) const {

@@ -18,6 +18,7 @@
 //    the matrix packing make_specimen --seed k writes (so either may be reused).
 #include "crackle/law/mohr_coulomb.hpp"
 #include "crackle/law/softening_interface.hpp"
+#include "crackle/specimen/interface_perimeter.hpp"
 #include "crackle/specimen/bonding.hpp"
 #include "crackle/specimen/fibre_layout.hpp"
 #include "crackle/specimen/packing_io.hpp"
@@ -84,6 +85,7 @@ struct Rve {
     BondingReport bonding;
     double settle_displacement = 0.0;  // m, largest particle displacement while presettling
     std::size_t edge_crossings = 0;    // settled centres on the other side of a fibre edge
+    PerimeterShareReport interface_shares{};  // when the interface's strength is per perimeter length
 };
 
 // An empty RVE composition with the materials by phase: contacts per particle phase, parallel
@@ -222,6 +224,8 @@ inline Rve assemble_rve(FibreLayout layout, Packing packing, const RveMaterials&
             c.fibre_fibre_interfaces += fi >= 0 && fj >= 0;
         }
     }, rve.bonding);
+    if (mat.interface_reading.strength_basis == InterfaceStrengthBasis::fibre_perimeter)
+        rve.interface_shares = apportion_interface_perimeter(rve.model, layout, rve.fibre_of);
     c.fibres = layout.fibres.size();
     c.particles = packing.size();
     double fa = 0.0, all = 0.0;

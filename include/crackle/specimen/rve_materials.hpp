@@ -10,12 +10,16 @@
 //    compressive strength (the file's strength_Pa, the verified Y_mc), in both modes.
 //  - The bonding rule: both files' /bond_gap_ratio (0.01 when a file predates the key) must agree;
 //    the RVE is bonded by it (RveSpec via with_materials, rve.hpp).
+//  - An optional DIR/interface.json names a reading of what the paper leaves open about the
+//    interface (its softening, its strength basis: interface_parameters.hpp); without it, the
+//    default reading above.
 // The shipped files live in the source tree's data/parameters (CRACKLE_DATA_DIR, set by CMake).
 #include "crackle/core/error.hpp"
 #include "crackle/io/json.hpp"
 #include "crackle/io/run_folder.hpp"
 #include "crackle/law/mohr_coulomb.hpp"
 #include "crackle/law/softening_interface.hpp"
+#include "crackle/specimen/interface_parameters.hpp"
 #include "crackle/specimen/parameters_io.hpp"
 
 #include <fmt/format.h>
@@ -47,6 +51,7 @@ struct RveMaterials {
     std::string matrix_file = "(built-in Table 2 / Table 1 values, not calibrated)";
     std::string fibre_file = "(built-in Table 2 values, not calibrated)";
     double matrix_compressive_strength = materials::matrix_table1.compressive_strength;  // Pa, Y_mc behind the interface
+    InterfaceReading interface_reading{};  // applied to `interface` already; its strength basis by assemble_rve
     // The gap ratio both files were calibrated at (parameters_io.hpp): the RVE must be bonded by
     // the same rule (assemble_rve refuses another). NaN for the built-in values: no rule to keep.
     double bond_gap_ratio = NAN;
@@ -89,7 +94,8 @@ inline RveMaterials rve_materials_from(const std::filesystem::path& dir) {
                                               "ratio {}, the fibre ({}) at {}; an RVE has one bonding rule, so "
                                               "calibrate both alike", mf.string(), matrix_gap, ff.string(), fibre_gap));
     m.bond_gap_ratio = matrix_gap;
-    m.interface = interface_material(m.fibre, m.matrix_compressive_strength);
+    m.interface_reading = read_interface_reading(dir);
+    m.interface = m.interface_reading.applied_to(interface_material(m.fibre, m.matrix_compressive_strength));
     m.matrix_file = std::filesystem::absolute(mf).lexically_normal().string();
     m.fibre_file = std::filesystem::absolute(ff).lexically_normal().string();
     return m;
