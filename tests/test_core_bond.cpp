@@ -418,3 +418,46 @@ TEST_CASE("bond: stiffness rules: effective modulus, spring, per area") {
     m.particles().position[1].x() += 1.0e-7;
     CHECK(rel_diff(m.pair_force<law::ParallelBond>(0).force_on_j.x(), -2.0e9 / 3.0e-3 * 2.0e-3 * 1.0e-7) < 1e-8);
 }
+
+// PFC 5's linear parallel bond checks tension first, sigma = F/A + beta |M| R / I (tension
+// positive) against sigma_c, then shear, tau = |Fs| / A against tau_c = c - sigma_n tan(phi)
+// with sigma_n = F/A. With its defaults (beta = 1, phi = 0) and c = tau_c it breaks the same
+// bonds in the same mode as PFC 4's check (paper Eqs 12-13), which ParallelBond implements:
+// here over a grid of single-step loads of one bond, from intact to both criteria exceeded.
+TEST_CASE("the strength check is PFC 4's (Eqs 12-13); PFC 5's with beta 1 and phi 0 breaks the same bonds in the same mode") {
+    const law::BondMaterial m = material(10e6, 6e6);
+    const double ri = 1e-3, rj = 1.5e-3;
+    const auto p = law::ParallelBond::params_for(m, ri, rj, ri + rj);
+    const double area = 2.0 * ri, inertia = 2.0 / 3.0 * ri * ri * ri;
+    const law::ParallelBond bond(m);
+    int breaks = 0, tension = 0, both = 0;
+    for (double stretch : {-2e-5, 0.0, 5e-6, 8e-6, 1.2e-5})
+        for (double slide : {0.0, 5e-6, 1e-5, 1.5e-5})
+            for (double turn : {0.0, 4e-3, 8e-3}) {
+                // One step from rest: the stretch in total form, slide and turn as one increment.
+                const PairGeometry<2> g{Vec<2>(1.0, 0.0), ri + rj + stretch, stretch, ri, rj,
+                                        Vec<2>(0.0, -slide / dt), -turn / dt, dt};
+                law::ParallelBond::State s{};
+                const auto r = bond.compute<2>(g, p, s);
+                // PFC 5, by hand from the same forces (tension positive there).
+                const double f = p.kn_area * stretch, fs = p.ks_area * slide, mom = p.kn_inertia * turn;
+                const double sigma = f / area + 1.0 * std::abs(mom) * ri / inertia;
+                const double tau_c = m.shear_strength - (f / area) * std::tan(0.0);
+                const bool pfc5_tension = sigma >= m.tensile_strength;
+                const bool pfc5_shear = !pfc5_tension && std::abs(fs) / area >= tau_c;
+                CAPTURE(stretch);
+                CAPTURE(slide);
+                CAPTURE(turn);
+                CHECK((r.outcome == PairOutcome::broke_tension) == pfc5_tension);
+                CHECK((r.outcome == PairOutcome::broke_shear) == pfc5_shear);
+                breaks += pfc5_tension || pfc5_shear;
+                tension += pfc5_tension;
+                both += pfc5_tension && std::abs(fs) / area >= tau_c;
+            }
+    // The grid reaches every branch: intact, each mode alone, and both at once (tension wins).
+    CHECK(breaks > 0);
+    CHECK(breaks < 60);
+    CHECK(tension > 0);
+    CHECK(tension < breaks);
+    CHECK(both > 0);
+}
