@@ -207,7 +207,7 @@ std::string setting_of(const RveModel& m) {
 
 constexpr const char* header =
     "variant,case,setting,strength_MPa,sigma22_MPa,tau23_MPa,strain_at_peak,debonds_peak,matrix_cracks_peak,debonds_end,"
-    "matrix_cracks_end,interface_yields_peak,steps,wall_s,complete,size_um,seed,rate,dt_factor\n";
+    "matrix_cracks_end,interface_yields_peak,steps,wall_s,complete,size_um,seed,rate,dt_factor,band_deg,band_significance\n";
 
 // Matrix-fibre contacts with zero springs against intact matrix-fibre interfaces now (after a
 // run: the unbonded mode should leave exactly the contacts of intact interfaces at zero).
@@ -341,10 +341,10 @@ int main(int argc, char** argv) {
                 if (!curves.empty()) t.csv = std::filesystem::path(curves) / fmt::format("{}_{}.csv", v->name, c.id);
                 const auto r = experiment::run_biaxial_test(model, t);
                 const std::string row = fmt::format(
-                    "{},{},\"{}\",{:.3f},{:.3f},{:.3f},{:.5f},{},{},{},{},{},{},{:.1f},{},{:g},{},{:g},{:g}\n", v->name, c.id, setting,
+                    "{},{},\"{}\",{:.3f},{:.3f},{:.3f},{:.5f},{},{},{},{},{},{},{:.1f},{},{:g},{},{:g},{:g},{:.1f},{:.1f}\n", v->name, c.id, setting,
                     r.strength * 1e-6, r.peak.sigma22 * 1e-6, r.peak.tau23 * 1e-6, r.strain_at_peak, r.at_peak.debondings(), r.at_peak.matrix_cracks(),
                     r.at_end.debondings(), r.at_end.matrix_cracks(), r.at_peak.interface_yields(), r.steps,
-                    r.wall_seconds, r.complete ? 1 : 0, size_um, seed, r_v, dt_f);
+                    r.wall_seconds, r.complete ? 1 : 0, size_um, seed, r_v, dt_f, r.band.angle_deg, r.band.significance);
                 std::fputs(row.c_str(), stdout);
                 std::fflush(stdout);
                 if (out) std::fputs(row.c_str(), out), std::fflush(out);
