@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Run time against error for RVE loading settings (issue 10 item 3), from measured runs.
+"""Run time against error for RVE loading settings (docs/benchmarks.md, "Run time against error"), from measured runs.
 
 Reads CSVs of runs of one RVE and one loading (bench/rve_convergence writes these columns;
 the files under bench/data/rve_pareto/ hold runs measured in earlier sessions), takes the
@@ -22,6 +22,7 @@ strength_MPa, modulus_GPa, failure_strain, complete (a run that did not reach fa
 import argparse
 import csv
 import math
+import os
 import sys
 
 QUANTITIES = {"strength": "strength_MPa", "modulus": "modulus_GPa", "failure_strain": "failure_strain"}
@@ -174,6 +175,7 @@ def main():
     pareto_front(others)
     text = markdown(others, ref, quantities, a.default, a.title)
     if a.md:
+        os.makedirs(os.path.dirname(os.path.abspath(a.md)), exist_ok=True)  # run alone (ctest -R) too
         with open(a.md, "w") as f:
             f.write(text)
     else:
