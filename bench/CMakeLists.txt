@@ -32,7 +32,7 @@ target_link_libraries(stability PRIVATE crackle::crackle CLI11::CLI11)
 crackle_bench(bare_kernel bare_kernel.cpp)
 target_link_libraries(bare_kernel PRIVATE CLI11::CLI11)
 
-# Time step / density scaling / loading rate against error (issue #4; owned with the calibration).
+# Time step / density scaling / loading rate against error (owned with the calibration).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/time_step_error.cpp)
   crackle_bench(time_step_error time_step_error.cpp)
   target_link_libraries(time_step_error PRIVATE crackle::crackle CLI11::CLI11)
@@ -44,11 +44,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/packing.cpp)
   target_link_libraries(packing PRIVATE crackle::crackle CLI11::CLI11)
 endif()
 
-# RVE strength against loading rate and time step (issue 8 item 6; docs/rve_experiments.md).
+# RVE strength against loading rate and time step (docs/rve_experiments.md).
 crackle_bench(rve_convergence rve_convergence.cpp)
 target_link_libraries(rve_convergence PRIVATE crackle::crackle CLI11::CLI11)
 
-# The three-law RVE composition (63 um RVE #1, shipped materials): steps/s, threads, phases (issue 10).
+# The three-law RVE composition (63 um RVE #1, shipped materials): steps/s, threads, phases (docs/benchmarks.md).
 crackle_bench(rve_throughput rve_throughput.cpp)
 target_link_libraries(rve_throughput PRIVATE crackle::crackle CLI11::CLI11)
 
@@ -71,6 +71,6 @@ if(CRACKLE_BASELINE_INCLUDE)
   endforeach()
 endif()
 
-# RVE strength against the modelling choices the paper leaves open (issue 8 item 8; docs/modelling_choices.md).
+# RVE strength against the modelling choices the paper leaves open (docs/modelling_choices.md).
 crackle_bench(rve_choices rve_choices.cpp)
 target_link_libraries(rve_choices PRIVATE crackle::crackle CLI11::CLI11)

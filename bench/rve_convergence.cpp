@@ -1,4 +1,4 @@
-// Quasi-static convergence of the RVE strength (issue 8 item 6): one RVE, built once and copied,
+// Quasi-static convergence of the RVE strength (docs/rve_experiments.md): one RVE, built once and copied,
 // loaded to failure at each strain_per_transit:dt_factor[:fast_per_transit] given (fast: the
 // adaptive rate's elastic rate, experiment/rate_control.hpp; 0 or absent: constant); one line per run:
 //   kind size seed strain_per_transit dt_factor steps wall_s strength_MPa strain_at_peak modulus_GPa ...

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Seed-to-seed scatter of a calibrated material's elastic constants (issue 8 item 1).
+"""Seed-to-seed scatter of a calibrated material's elastic constants (data/parameters/README.md).
 
 Reads the summary.json of `calibrate --check-parameters P --size-um S --seed K [--gap-ratio G]`
 runs (one folder a run; a summary without gap_ratio is from before the flag: 0.01), groups them

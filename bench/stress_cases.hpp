@@ -1,5 +1,5 @@
 #pragma once
-// Numerical stress cases (issue 11.8), shared by bench/stability (--stress, the table in
+// Numerical stress cases (docs/reliability.md), shared by bench/stability (--stress, the table in
 // docs/reliability.md) and tests/test_stability.cpp (each case ends as the table says).
 //
 // Scene: an RVE-like bonded hexagonal patch, a central "fibre" (phase 1) in a "matrix"

@@ -30,7 +30,7 @@ struct Settings {
     examples::MaterialsOptions materials;
     std::string text(const specimen::RveSpec& spec) const {
         // Named only when it differs: a sweep at one rate keeps the settings text it had. "path_a":
-        // a folder whose path-A cases ran at --rate (before session 8) is not taken for this one.
+        // a folder whose path-A cases ran at --rate (before path A had its own --path-a-rate) is not taken for this one.
         const auto rates = rate_of(BiaxialPath::shear) != rate || rate_of(BiaxialPath::path_a) != rate
                             ? fmt::format(" shear_rate {} path_a_rate {}", rate_of(BiaxialPath::shear), rate_of(BiaxialPath::path_a))
                             : "";

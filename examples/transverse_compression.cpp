@@ -8,7 +8,7 @@
 //   transverse_compression --size-um 25 --maps-at 0.005 --maps-at 0.01 --out out/c25
 //
 // Loading: 1.11e-5 strain per wave transit at 0.8 x the critical step on true masses by default,
-// within 2 % of 3x slower at half the step at 30 and 63 um (docs/rve_experiments.md, session 14).
+// within 2 % of 3x slower at half the step at 30 and 63 um (docs/rve_experiments.md, "Rate and step convergence").
 #include "support/transverse.hpp"
 
 int main(int argc, char** argv) {

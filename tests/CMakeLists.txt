@@ -101,7 +101,7 @@ set_tests_properties(package_add_subdirectory PROPERTIES LABELS package TIMEOUT 
 
 # Run time against error of the RVE loading settings (bench/rve_pareto.py, measured runs in
 # bench/data/rve_pareto/): the shear default is on the Pareto front of its three errors; the
-# compression default (1.11e-5 on true masses, session 14) is on the 63 um front of all three and
+# compression default (1.11e-5 on true masses) is on the 63 um front of all three and
 # on the 30 um strength front, but off the 30 um front of all three: there 1.11e-5 at dt 1 with
 # density scaling reads the same in 20 % fewer steps (scaling reads 2.5-4.3 % high at 63 um only),
 # recorded as a test that must fail (exit 3) until the data or the defaults change.
@@ -121,7 +121,7 @@ if(Python3_Interpreter_FOUND)
            COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '1.11e-5 dt 0.8' --reference '3.7e-6 dt 0.4' --require-default-on-front --md \"$3\"; test $? -eq 3"
                    ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_30um_s14.csv
                    ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression.md)
-  # 63 um RVE #1 against 3.7e-6 at dt 0.4 (3x slower, half the step; session 15): the default is
+  # 63 um RVE #1 against 3.7e-6 at dt 0.4 (3x slower, half the step): the default is
   # on the front of all three errors (failure strain 4.5 %, the slower runs' too; 3.33e-5 reads
   # it 14-21 % late), but off the strength-only front, recorded as a must-fail: every setting
   # from 3.33e-5 down reads the strength within 1.2-3.1 % of the reference, a scatter the rate
@@ -130,13 +130,13 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv --default "1.11e-5 dt 0.8"
                    --reference "3.7e-6 dt 0.4" --require-default-on-front
                    --md ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_63um.md)
-  # The fibre's seed-to-seed scatter (issue 8 item 1, session 16): the shipped probe summaries
+  # The fibre's seed-to-seed scatter (data/parameters/README.md): the shipped probe summaries
   # of 10 seeds a size and bond gap ratio are read and tabulated; every group must be whole.
   file(GLOB scatter_runs LIST_DIRECTORIES true ${PROJECT_SOURCE_DIR}/docs/results/fibre_seed_scatter/gap*/fibre*)
   add_test(NAME fibre_seed_scatter_table COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/seed_scatter.py ${scatter_runs})
   set_tests_properties(fibre_seed_scatter_table PROPERTIES
                        PASS_REGULAR_EXPRESSION "\\| 40 um \\| 0.01 \\| 10 \\|.*\\| 80 um \\| 0.05 \\| 10 \\|")
-  # 63 um RVE #1 in pure shear against 3.7e-6 at dt 0.5 (3x slower, half the step; session 16).
+  # 63 um RVE #1 in pure shear against 3.7e-6 at dt 0.5 (3x slower, half the step).
   add_test(NAME rve_pareto_shear_63um_default_on_front
            COMMAND ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/shear_63um.csv --default "1.11e-5 dt 1"
                    --reference "3.7e-6 dt 0.5" --require-default-on-front
@@ -145,7 +145,7 @@ if(Python3_Interpreter_FOUND)
            COMMAND sh -c "\"$0\" \"$1\" \"$2\" --default '1.11e-5 dt 0.8' --reference '3.7e-6 dt 0.4' --errors strength --require-default-on-front --md \"$3\"; test $? -eq 3"
                    ${Python3_EXECUTABLE} ${pareto} ${pareto_data}/compression_63um.csv
                    ${CMAKE_CURRENT_BINARY_DIR}/out/pareto_compression_63um_strength.md)
-  # On today's default (bonded at 0.05 r, session 19): 63 um RVE #1 against its 3x slower runs at
+  # On today's default (bonded at 0.05 r): 63 um RVE #1 against its 3x slower runs at
   # half the step (docs/results/gap0.05_63um/). The data files must be what their run folders give.
   set(g05 ${pareto_data}/gap0.05)
   set(g05_runs ${PROJECT_SOURCE_DIR}/docs/results/gap0.05_63um)

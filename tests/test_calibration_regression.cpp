@@ -5,7 +5,7 @@
 // library may change the rounding slightly, and the pins allow 2-3 % for that. A change that
 // alters the packing's contact network gives a different sample altogether: 370-disc samples of other seeds calibrate to alpha
 // anywhere in 2.4-3.3, so a failure here after such a change means re-pinning, not a bug.
-// Re-pinned when the method changed (issue 8): sigma_0 = 1 MPa installed before bonding (the
+// Re-pinned when the method changed (sigma_0 before bonding): sigma_0 = 1 MPa installed before bonding (the
 // radii shrink by ~1 % on this small box, so fewer pairs are bonded and the bond strength for
 // 120 MPa rose from 84.5 to 261 MPa), E and nu on the small-strain tangent probe.
 // Re-pinned when a bonded pair's contact moved into its bond's pass (engine/pair_links.hpp:
@@ -13,7 +13,7 @@
 // and the calibration lands elsewhere within its tolerances): alpha 2.06105 -> 2.06011,
 // kn 3.88418e9 -> 3.88467e9, bond strength 261.277 -> 261.759 MPa.
 // Not re-pinned when the probes dropped their zero-strain state and the strength factors became
-// 1.02 / 1.06 (issue 10: the calibration in fewer rounds): bond strength 261.759 -> 260.853 MPa,
+// 1.02 / 1.06 (the calibration in fewer rounds): bond strength 261.759 -> 260.853 MPa,
 // inside the pin; on this sample neither factor run lands, so the fit and verification run.
 // The sample renumbered along the space-filling curve (CalibrationOptions::spatial_order, the
 // default since) is another sample in the sense above: sigma_0 installed in another summation

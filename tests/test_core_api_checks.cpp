@@ -1,4 +1,4 @@
-// Checks at the Model API (issue 11.2): every number that enters is finite and consistent,
+// Checks at the Model API (docs/reliability.md): every number that enters is finite and consistent,
 // out-of-range reads are refused, instabilities name step, particle and quantity; and the
 // component pieces (refresh_params, bond index rule, default_threads) do what they say.
 #include "test_support.hpp"

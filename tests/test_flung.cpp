@@ -1,4 +1,4 @@
-// A fragment flung far from the specimen (issue 11.5) no longer ends the run: past 8n + 64
+// A fragment flung far from the specimen (docs/reliability.md) no longer ends the run: past 8n + 64
 // cells the cell list keeps only its occupied cells, and it lists exactly the pairs the dense
 // grid lists.
 #include "test_support.hpp"

@@ -64,7 +64,7 @@ TEST_CASE("homogeneous strain: a hex lattice gives the closed-form stiffness ten
     for (std::size_t k = 0; k < c.probes.size(); ++k) CHECK(side.probes[k].relax_steps == c.probes[k].relax_steps);
 }
 
-// The G_m gap of issue 8, in small: a bonded packing with the calibrated micro-parameters
+// The G_m gap (probe C66 against direct shear, docs/modelling_choices.md), in small: a bonded packing with the calibrated micro-parameters
 // (alpha 2.56, E_c 2.284 GPa, locked-in contact forces). Measured on this 12 um packing:
 // C22 in tension 3.08, in compression 3.26 GPa at 1e-3, equal at 1e-5. Contacts with small
 // overlaps open in tension and close in compression, so a platen test at 1e-3 (E high) and a

@@ -1,10 +1,10 @@
-// Issue 8 item 6 as a regression: at its defaults a transverse compression of the small RVE
+// The quasi-static convergence of the RVE strength as a regression: at its defaults a transverse compression of the small RVE
 // (tests/rve_fixture.hpp) reads the strength of three times slower loading at half the step
-// within 2 %. Measured (session 14): 90.03 against 89.97 MPa, 665k and 3.94M steps, about 3 min
+// within 2 %. Measured (2026-12-24): 90.03 against 89.97 MPa, 665k and 3.94M steps, about 3 min
 // on one core. It fails a rate-inflated default: 1e-4 per transit at dt 2 reads 98.29 against
 // 90.33 (+8.8 %). It does not tell the old default (3.33e-5 at dt 1 with density scaling: 90.31
 // against 90.04) from today's: at 15 um that one is converged too; it read 4.8-8.1 % high at
-// 63 um only (docs/rve_experiments.md, sessions 13-14, where the 30 and 63 um checks are).
+// 63 um only (docs/rve_experiments.md, where the 30 and 63 um checks are).
 #include "rve_fixture.hpp"
 #include "crackle/experiment/transverse_test.hpp"
 

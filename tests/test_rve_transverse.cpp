@@ -55,7 +55,7 @@ TEST_CASE("rve compression: a seeded RVE fails with the strength and modulus it 
     // Summation order (a bonded pair's contact in its bond's pass, engine/pair_links.hpp) moved
     // them from 104.05 MPa, 6.757 GPa. The peak watched at every step, not only at records,
     // then from 104.48 MPa (the largest record, which it still is). The shipped set bonded at
-    // 0.05 r (session 18; data/parameters/README.md) from 104.48 / 104.73 MPa, 6.746 GPa: more
+    // 0.05 r (the default; data/parameters/README.md) from 104.48 / 104.73 MPa, 6.746 GPa: more
     // bonds and interface pairs, a stiffer RVE (+13 %), nearly the same peak.
     MESSAGE("compression: strength ", r.curve.strength, " (largest record ", r.curve.record_strength, ") E ", r.curve.modulus);
     CHECK(r.curve.record_strength <= r.curve.strength);
@@ -73,7 +73,7 @@ TEST_CASE("rve compression: a seeded RVE fails with the strength and modulus it 
     CHECK(r.curve.modulus < 70e9);
 }
 
-// The defaults are the converged settings (docs/rve_experiments.md, session 14): compression on
+// The defaults are the converged settings (docs/rve_experiments.md, "Rate and step convergence"): compression on
 // true masses at 0.8 x critical, shear at the critical step with the limiting masses scaled.
 TEST_CASE("rve transverse: a test left at its defaults steps as its kind converges") {
     for (const auto kind : {experiment::TransverseKind::compression, experiment::TransverseKind::shear}) {
@@ -181,7 +181,7 @@ MatrixModuli matrix_moduli(const RveModel& sample) {
 // The shear fix: with the edges' x free (drive_shear alone, before the fix) the block took the
 // imposed shear as a rigid rotation and the square sample read G = 0.20 GPa, 13 % of
 // E / (2 (1 + nu)). Driven, it reads 61 % (square) and 69 % (15 x 30 um) on the calibrated
-// matrix in pure shear (the runner's default since session 4; with x fixed 63 and 71 %, so
+// matrix in pure shear (the runner's default; with x fixed 63 and 71 %, so
 // -4.2 and -3.4 % in G: the fixed edges' confinement stiffened it; 71 and 76 % fixed on Table
 // 2's placeholder matrix). What remains is not the
 // protocol's rotation: free top and bottom (O(W / H): -6 % at H / W = 2.9 on a lattice,
@@ -252,7 +252,7 @@ TEST_CASE("rve shear: the normal servo keeps sigma22 near 0 at the peak, a fixed
     // moved them from 15.14 / 17.95 MPa: a small RVE's peak turns on single cascades. Summation
     // order (a bonded pair's contact in its bond's pass) then from 15.47 / 19.68 MPa, and the
     // peak watched at every step from 15.43 / 19.60 MPa (the largest records, as they still are).
-    // The shipped set bonded at 0.05 r (session 18) from 15.47 / 19.62 MPa (-13 / -17 %; its matrix
+    // The shipped set bonded at 0.05 r (the default) from 15.47 / 19.62 MPa (-13 / -17 %; its matrix
     // bonds are 25 % weaker for the same Y_mc). Not the 63 um trend at converged rates, where shear
     // rose 13 % (docs/rve_experiments.md, sessions 17-18): a pin of this RVE, not a result.
     CHECK(pure.curve.strength == doctest::Approx(13.49e6).epsilon(0.03));

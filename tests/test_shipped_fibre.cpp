@@ -1,10 +1,10 @@
 // The shipped fibre calibration (data/parameters, scripts/calibrate-all.sh) over realisations
-// (issue 8 item 1). It is calibrated on the mean of three seeds of one size (calibrate
+// (the fibre's nu spread, data/parameters/README.md). It is calibrated on the mean of three seeds of one size (calibrate
 // --samples 3); the seed checks (calibrate --check-parameters on seeds 2 and 3) reproduce that
 // run's per-seed values. Reads the shipped files, so a recalibration that drops the mean off
 // the targets, lets its spread pass 1 %, or ships checks of other parameters, sizes, seeds or
 // bond gaps fails here. The same for the set bonded at 0.01 r (data/parameters/gap0.01, the
-// default until session 18), whose nu spread is not met.
+// former default), whose nu spread is not met.
 #include "crackle/io/json.hpp"
 #include "crackle/materials/paper.hpp"
 #include "crackle/specimen/rve_materials.hpp"
@@ -81,7 +81,7 @@ Stats stats(const std::vector<double>& v) {
 
 // Bonded at 0.05 r (data/parameters/README.md): the bond network no longer follows the packing's
 // locked-in stress, and the nu of the isotropic projection (C66 counted, blind to which axis is
-// stiffer) spreads by at most 1 % over seeds 1-3, as issue 8 item 1 asks. The calibration's own
+// stiffer) spreads by at most 1 % over seeds 1-3, the fibre's nu spread target. The calibration's own
 // nu, C12 over the mean of C11 and C22, still reads each sample's anisotropy (2.8 % here).
 TEST_CASE("shipped fibre: the mean meets the targets, the projected nu spreads by at most 1 % over three seeds") {
     const auto dir = specimen::default_parameters_dir();

@@ -155,7 +155,7 @@ TEST_CASE("rve materials: the bonding rule of the files reaches the RVE; two rul
     CHECK(contains(mixed, "0.05"));
     CHECK(contains(mixed, "fibre.json"));
 
-    // A file from before the key was bonded at 0.01, as every result on record before session 18.
+    // A file from before the key was bonded at 0.01, as every result on record before 0.05 r became the default.
     const auto dir = parameters_dir("crackle_test_rve_mat_legacy");
     for (const char* f : {"matrix.json", "fibre.json"}) {
         nlohmann::json j = nlohmann::json::parse(io::read_text_file(dir / f));

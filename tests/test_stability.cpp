@@ -1,4 +1,4 @@
-// Numerical stress (issue 11.8): every case of docs/reliability.md's stability table ends as
+// Numerical stress (docs/reliability.md): every case of docs/reliability.md's stability table ends as
 // the table says (the table is generated from the same cases, bench/stress_cases.hpp), and
 // none drifts silently.
 #include "../bench/stress_cases.hpp"

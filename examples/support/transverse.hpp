@@ -175,7 +175,7 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     for (const auto& w : r.warnings) fmt::print(stderr, "warning: {}\n", w);
     io::JsonSummary js;
     js.set("test", to_string(t.kind)).set("strength_Pa", r.curve.strength).set("strain_at_peak", r.curve.strain_at_peak);
-    js.set("strength_records_Pa", r.curve.record_strength);  // the largest record: strength_Pa before session 7
+    js.set("strength_records_Pa", r.curve.record_strength);  // the largest record: strength_Pa before the peak was watched at every step
     js.set("failure_strain", r.curve.failure_strain).set(comp ? "E_Pa" : "G_Pa", r.curve.modulus);
     if (comp) js.set("nu", r.curve.poisson_ratio);
     else js.set("sigma22_at_peak_Pa", r.sigma22_at_peak).set("pure_shear", t.pure_shear);

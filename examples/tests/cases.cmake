@@ -222,7 +222,7 @@ if(TARGET biaxial_envelope)
   # Stage 3: proportional loading along the rays through the path-A and path-B points (paths.csv).
   # At 3e-5 per transit: at --tiny's 2e-4 the 15 um RVE's stress noise left the tension-side ray
   # 18 % off at the peak, which is reported as a failed case (test_biaxial covers the drives); on
-  # the set bonded at 0.05 r (session 18) 5e-5 left it 14.4 % off, 3e-5 7.1 % (held_tolerance 10 %).
+  # the set bonded at 0.05 r (the default) 5e-5 left it 14.4 % off, 3e-5 7.1 % (held_tolerance 10 %).
   crackle_example_test(envelope_compare_paths biaxial_envelope EXIT 0 EXPECT "7 of 7 cases" NO_ROW TIMEOUT 400
                        SUMMARY cases paths_compared paths_radius_ratio_min paths_radius_ratio_max
                        FILES envelope.csv paths.csv s1_PA0.3/summary.json s1_PB0.3/curve.csv s1_PB0.3/damage.svg

@@ -5,7 +5,7 @@
 // at start can be wrong later: a run that chose spinning on idle cores collapses when the
 // machine fills up (2 threads at 0.25 x one thread, docs/reliability.md), and a run that chose
 // passive at a busy instant pays a futex wake-up per barrier on idle cores (0.5 x one thread,
-// docs/benchmarks.md, session 12). The threaded step is bit-identical to the serial one
+// docs/benchmarks.md, "Two threads"). The threaded step is bit-identical to the serial one
 // (tests/test_core_lattice.cpp), so the count can change at any step without changing a
 // result: the governor times short windows of steps on each candidate count (the maximum,
 // halved down to one), keeps the fastest, re-times after a hold that starts at

@@ -1,5 +1,5 @@
 #pragma once
-// Quasi-static loading by holding the boundary while damage runs (issue 8 item 6, issue 10 item 3).
+// Quasi-static loading by holding the boundary while damage runs (the convergence and run-time-against-error checks).
 //
 // A constant boundary speed never converges near the peak: there each break triggers the next
 // and the cascade takes longer the closer the load is to the RVE's limit, so any finite rate

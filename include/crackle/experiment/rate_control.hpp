@@ -1,5 +1,5 @@
 #pragma once
-// A loading rate that follows the state (issue 8 item 6). Rate dependence of an RVE's strength
+// A loading rate that follows the state (the quasi-static convergence checks, docs/rve_experiments.md). Rate dependence of an RVE's strength
 // comes from how damage grows, not from the elastic part: so the boundary moves at the fast rate
 // while the response is elastic - no pair broken yet (a crack, a debond, a fibre break; a
 // softening interface's yield does not count: on a 25 um RVE the first yields come at 0.08 %

@@ -64,7 +64,7 @@ struct BondingSpec {
     double relax_ratio = 1e-3;  // relax after bonding until the unbalanced-force ratio is below this
     // More throws IterationLimitError. Only a run that would otherwise fail goes on longer, so
     // the limit moves no result: 20,000 stopped the 100 um RVE #3's unbonded presettle at an
-    // unbalanced-force ratio of 1.07e-3 for 1e-3 (rve_study, session 11).
+    // unbalanced-force ratio of 1.07e-3 for 1e-3 (rve_study --paper).
     long relax_max_steps = 100000;
     long check_interval = 100;
     int threads = 1;               // for the settling cycles (the model keeps it)
