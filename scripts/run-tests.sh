@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Builds everything (library checks, tests, examples, benches) in build/ as Release and runs
-# the whole test suite. JOBS sets the parallelism (default 2).
+# the whole test suite, the cases labelled slow included (CI runs this). JOBS sets the
+# parallelism (default 2). The quick loop after a build leaves the slow ones out:
+#   ctest --test-dir build -LE slow -j2
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 jobs=${JOBS:-2}

@@ -21,8 +21,9 @@ foreach(src IN LISTS CRACKLE_TEST_SOURCES)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CRACKLE_TEST_OUT=${CMAKE_CURRENT_BINARY_DIR}/out;OMP_WAIT_POLICY=passive")
 endforeach()
 # The 3-minute convergence check starts first, so that ctest -j runs the rest beside it (a fresh
-# build has no timings for ctest to order by).
-set_tests_properties(test_rve_convergence PROPERTIES COST 10000)
+# build has no timings for ctest to order by). Cases over 30 s carry the label slow: the quick
+# loop is `ctest --test-dir build -LE slow -j2`; scripts/run-tests.sh and CI run them all.
+set_tests_properties(test_rve_convergence PROPERTIES COST 10000 LABELS slow)
 
 # Sweep runner: a fake case program, a driver that sweeps over itself, and with MPI the
 # same sweep under mpirun compared byte for byte with the local pool.

@@ -6,9 +6,10 @@ set(CRACKLE_ROWS ${CMAKE_BINARY_DIR}/reliability_rows)
 set(CRACKLE_WORK ${CMAKE_BINARY_DIR}/example_tests)
 
 # crackle_example_test(<name> <target> EXIT <code|nonzero> EXPECT <texts>... ARGS <args>...
-#                      [SETUP <kind>] [SUMMARY <keys>...] [FILES <paths>...] [NO_ROW] [TIMEOUT <s>])
+#                      [SETUP <kind>] [SUMMARY <keys>...] [FILES <paths>...] [NO_ROW] [SLOW] [TIMEOUT <s>])
+# SLOW: a run over 30 s, labelled slow (left out of the quick loop, ctest -LE slow).
 function(crackle_example_test name target)
-  cmake_parse_arguments(T "NO_ROW" "EXIT;SETUP;TIMEOUT" "EXPECT;ARGS;SUMMARY;FILES" ${ARGN})
+  cmake_parse_arguments(T "NO_ROW;SLOW" "EXIT;SETUP;TIMEOUT" "EXPECT;ARGS;SUMMARY;FILES" ${ARGN})
   set(row ${CRACKLE_ROWS}/${name}.row)
   if(T_NO_ROW)
     set(row "")
@@ -21,6 +22,9 @@ function(crackle_example_test name target)
   if(row)
     list(APPEND labels bad_input)
     set_property(GLOBAL APPEND PROPERTY CRACKLE_ROW_TESTS ${name})
+  endif()
+  if(T_SLOW)
+    list(APPEND labels slow)
   endif()
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
@@ -212,8 +216,9 @@ if(TARGET biaxial_envelope)
   # it was summed) travels in the checkpoint.
   crackle_envelope_resume_test(envelope_proportional_resume "--id s1_P1 --path proportional --target -0.75 --rate 1e-4")
   # Two RVEs (--seeds 2): each gets its own C1-C3 and its own points (test_envelope checks the
-  # placement per seed); the criteria take the means.
-  crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "10 of 10 cases" NO_ROW TIMEOUT 400
+  # placement per seed); the criteria take the means. Slow: 28 s alone on two busy cores
+  # (--workers 2), more beside other tests.
+  crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "10 of 10 cases" NO_ROW SLOW TIMEOUT 400
                        SUMMARY cases Yt_Pa Yc_Pa St_Pa wall_s matrix_file fibre_file sigma0_Pa
                        FILES envelope.csv criteria.csv envelope.svg debonds.svg matrix_cracks.svg table.csv
                              s1_C1/summary.json s1_C1/curve.csv s1_C1/damage.svg s1_A0.3/curve.csv s1_B0.3/damage.svg
@@ -223,7 +228,8 @@ if(TARGET biaxial_envelope)
   # At 3e-5 per transit: at --tiny's 2e-4 the 15 um RVE's stress noise left the tension-side ray
   # 18 % off at the peak, which is reported as a failed case (test_biaxial covers the drives); on
   # the set bonded at 0.05 r (the default) 5e-5 left it 14.4 % off, 3e-5 7.1 % (held_tolerance 10 %).
-  crackle_example_test(envelope_compare_paths biaxial_envelope EXIT 0 EXPECT "7 of 7 cases" NO_ROW TIMEOUT 400
+  # Slow: 39 s alone on two cores.
+  crackle_example_test(envelope_compare_paths biaxial_envelope EXIT 0 EXPECT "7 of 7 cases" NO_ROW SLOW TIMEOUT 400
                        SUMMARY cases paths_compared paths_radius_ratio_min paths_radius_ratio_max
                        FILES envelope.csv paths.csv s1_PA0.3/summary.json s1_PB0.3/curve.csv s1_PB0.3/damage.svg
                        ARGS --tiny --compare-paths --rate 3e-5 --workers 2 --quiet --out %WORK%/out)
