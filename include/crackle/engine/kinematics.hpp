@@ -56,7 +56,7 @@ struct Kinematics {
         if constexpr (Rotation && D == 2) {
             // The general lines below written out in scalars, the same operations in the same
             // order (the same bits): through Eigen's two-lane packets GCC spent 3-5 % of a step's
-            // instructions on shuffles here (docs/benchmarks.md, "The pair geometry in scalars").
+            // instructions on shuffles here (docs/benchmarks.md, "The 2D pair geometry in scalars").
             const double li = g.radius_i + 0.5 * g.gap, lj = g.radius_j + 0.5 * g.gap;
             const double nx = s.normal.x(), ny = s.normal.y();
             const double wi = w[i], wj = w[j];
