@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Proportional loading through the shipped --paper points of the 63 um RVE #1 (session 10):
+# Proportional loading through the shipped --paper points of the 63 um RVE #1 (2026-12-15):
 # the loading paths compared where path B dropped (B0.2, B0.5) and at A0.3.
 B=/work/paper10/biaxial_envelope
 S=/work/main/docs/results/envelope_paper_63um/cases
