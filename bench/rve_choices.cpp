@@ -237,7 +237,7 @@ constexpr Case cases[] = {{"C1", experiment::BiaxialPath::tension},
 }  // namespace
 
 int main(int argc, char** argv) {
-    CLI::App app{"RVE strength against the modelling choices the paper leaves open (issue 8 item 8)"};
+    CLI::App app{"RVE strength against the modelling choices and readings the paper leaves open"};
     double size_um = 25.0, rate = 1e-4, dt_factor = 2.0, porosity = 0.17, sigma0 = 1e6;
     std::uint64_t seed = 1;
     int threads = 1;
