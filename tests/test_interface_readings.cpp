@@ -218,3 +218,34 @@ TEST_CASE("a parameter folder with interface.json builds its RVEs with that read
     CHECK(differ == rve.interface_shares.pairs);
     fs::remove_all(dir);
 }
+
+TEST_CASE("a named reading keeps its calibration in another folder (materials_from), never in another reading") {
+    namespace fs = std::filesystem;
+    const fs::path root = fs::temp_directory_path() / "crackle_test_materials_from";
+    fs::remove_all(root);
+    fs::create_directories(root / "reading");
+    for (const char* f : {"matrix.json", "fibre.json", "matrix.summary.json", "summary.json"})
+        fs::copy_file(default_parameters_dir() / f, root / f);
+    { std::ofstream(root / "reading" / "summary.json") << R"({"complete": true})"; }
+    { std::ofstream(root / "reading" / "interface.json") << R"({"never_fails": true, "materials_from": ".."})"; }
+    const auto m = rve_materials_from(root / "reading");
+    const auto base = rve_materials_from(root);
+    CHECK(m.matrix.tensile_strength == base.matrix.tensile_strength);
+    CHECK(m.matrix_file == base.matrix_file);
+    CHECK(std::isinf(m.interface.plastic_displacement_limit));
+    CHECK(m.interface.tensile_strength == base.interface.tensile_strength);
+    // The shipped reading: the default calibration with a plastic interface.
+    const auto shipped = rve_materials_from(default_parameters_dir() / "plastic_interface");
+    CHECK(std::isinf(shipped.interface.plastic_displacement_limit));
+    CHECK(shipped.matrix_file == shipped_rve_materials().matrix_file);
+    // A chain of readings is refused by name; so is a folder that is not there.
+    { std::ofstream(root / "interface.json") << R"({"softening_ratio": 3})"; }
+    CHECK_THROWS_WITH_AS(rve_materials_from(root / "reading"), doctest::Contains("/materials_from: '"),
+                         ParametersFileError);
+    { std::ofstream(root / "reading" / "interface.json") << R"({"materials_from": "nowhere"})"; }
+    CHECK_THROWS_WITH_AS(rve_materials_from(root / "reading"), doctest::Contains("nowhere"), std::exception);
+    { std::ofstream(root / "reading" / "interface.json") << R"({"materials_from": 3})"; }
+    CHECK_THROWS_WITH_AS(rve_materials_from(root / "reading"), doctest::Contains("/materials_from: must be a folder path"),
+                         ParametersFileError);
+    fs::remove_all(root);
+}

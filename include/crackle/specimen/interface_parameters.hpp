@@ -8,7 +8,9 @@
 //   { "reading": "ductile interface",        free text, shown in the summaries
 //     "softening_ratio": 1000,               U / elastic peak displacement (> 0), optional
 //     "never_fails": false,                  true: perfectly plastic (U infinite), optional
-//     "strength_basis": "pair_width" }       or "fibre_perimeter" (interface_perimeter.hpp), optional
+//     "strength_basis": "pair_width",        or "fibre_perimeter" (interface_perimeter.hpp), optional
+//     "materials_from": ".." }               the folder of matrix.json and fibre.json, relative to
+//                                            this one (default: this one), optional
 //
 // Any other key is refused with its path, so a misspelt choice never falls back silently.
 #include "crackle/core/error.hpp"
@@ -36,7 +38,8 @@ struct InterfaceReading {
     double softening_ratio = 0.0;  // 0: the material's own (SofteningInterface's default 2)
     bool never_fails = false;
     InterfaceStrengthBasis strength_basis = InterfaceStrengthBasis::pair_width;
-    std::string file;  // where it was read; empty for the default
+    std::string materials_from;  // the calibration's folder relative to this one; empty: this one
+    std::string file;            // where it was read; empty for the default
 
     law::InterfaceMaterial applied_to(law::InterfaceMaterial m) const {
         if (softening_ratio > 0.0) m.softening_ratio = softening_ratio;
@@ -49,9 +52,10 @@ inline InterfaceReading parse_interface_json(std::string_view text, std::string_
     const auto j = detail::parse_json_unique(text, source);
     if (!j.is_object()) throw ParametersFileError(fmt::format("{}: must be a JSON object, got {}", source, j.type_name()));
     for (const auto& [key, value] : j.items())
-        if (key != "reading" && key != "softening_ratio" && key != "never_fails" && key != "strength_basis")
+        if (key != "reading" && key != "softening_ratio" && key != "never_fails" && key != "strength_basis" &&
+            key != "materials_from")
             throw ParametersFileError(fmt::format("{}: /{}: unknown key (known: reading, softening_ratio, never_fails, "
-                                                  "strength_basis)", source, key));
+                                                  "strength_basis, materials_from)", source, key));
     const detail::ParameterReader in{j, source};
     InterfaceReading r;
     r.file = std::string(source);
@@ -70,6 +74,12 @@ inline InterfaceReading parse_interface_json(std::string_view text, std::string_
         if (b == "pair_width") r.strength_basis = InterfaceStrengthBasis::pair_width;
         else if (b == "fibre_perimeter") r.strength_basis = InterfaceStrengthBasis::fibre_perimeter;
         else in.fail("strength_basis", fmt::format("must be \"pair_width\" or \"fibre_perimeter\", got {}", b.dump()));
+    }
+    if (in.has("materials_from")) {
+        const auto& v = j["materials_from"];
+        if (!v.is_string() || v.get<std::string>().empty())
+            in.fail("materials_from", fmt::format("must be a folder path (a non-empty string), got {}", v.dump()));
+        r.materials_from = v.get<std::string>();
     }
     if (r.never_fails && r.softening_ratio > 0.0)
         in.fail("never_fails", "true together with softening_ratio: a perfectly plastic interface has no ratio");

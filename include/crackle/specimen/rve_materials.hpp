@@ -72,7 +72,20 @@ inline std::filesystem::path default_parameters_dir() {
 inline RveMaterials rve_materials_from(const std::filesystem::path& dir) {
     io::require_complete_run(dir);
     RveMaterials m;
-    const auto mf = dir / "matrix.json", ff = dir / "fibre.json";
+    // A named reading may keep its calibration elsewhere (interface.json's materials_from), so
+    // that it shares the calibrated files instead of copying them.
+    m.interface_reading = read_interface_reading(dir);
+    const auto cal = m.interface_reading.materials_from.empty()
+                         ? dir
+                         : (dir / m.interface_reading.materials_from).lexically_normal();
+    if (cal != dir) {
+        io::require_complete_run(cal);
+        if (std::filesystem::exists(cal / "interface.json"))
+            throw ParametersFileError(fmt::format("{}: /materials_from: '{}' has an interface.json of its own; name a "
+                                                  "folder of calibrated files, not another reading",
+                                                  m.interface_reading.file, cal.string()));
+    }
+    const auto mf = cal / "matrix.json", ff = cal / "fibre.json";
     const std::string text = io::read_text_file(mf);
     BondedMaterial uncal;  // strengths NaN: a matrix file must bring its own
     uncal.set_bond_strength(NAN);
@@ -94,7 +107,6 @@ inline RveMaterials rve_materials_from(const std::filesystem::path& dir) {
                                               "ratio {}, the fibre ({}) at {}; an RVE has one bonding rule, so "
                                               "calibrate both alike", mf.string(), matrix_gap, ff.string(), fibre_gap));
     m.bond_gap_ratio = matrix_gap;
-    m.interface_reading = read_interface_reading(dir);
     m.interface = m.interface_reading.applied_to(interface_material(m.fibre, m.matrix_compressive_strength));
     m.matrix_file = std::filesystem::absolute(mf).lexically_normal().string();
     m.fibre_file = std::filesystem::absolute(ff).lexically_normal().string();
