@@ -24,6 +24,8 @@ endforeach()
 # build has no timings for ctest to order by). Cases over 30 s carry the label slow: the quick
 # loop is `ctest --test-dir build -LE slow -j2`; scripts/run-tests.sh and CI run them all.
 set_tests_properties(test_rve_convergence PROPERTIES COST 10000 LABELS slow)
+# The named readings on a 30 um RVE, six runs to failure: about 30 s on one idle core.
+set_tests_properties(test_fidelity_sets PROPERTIES COST 5000 LABELS slow)
 
 # Sweep runner: a fake case program, a driver that sweeps over itself, and with MPI the
 # same sweep under mpirun compared byte for byte with the local pool.
