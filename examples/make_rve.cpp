@@ -48,8 +48,9 @@ int main(int argc, char** argv) {
     app.add_option("--parameters", parameters_dir, "folder of matrix.json and fibre.json (a finished calibration run "
                                                    "folder); default: the shipped data/parameters")
         ->check(CLI::ExistingDirectory);
-    app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing walls before bonding; 0: as packed")
-        ->check(examples::number_in(0.0))->capture_default_str();
+    app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing walls before bonding, at most "
+                                       "1e8 (a stress the bonds could not hold); 0: as packed")
+        ->check(examples::number_in(0.0, examples::max_installed_stress))->capture_default_str();
     app.add_flag("--release-walls", release_walls, "remove the packing walls after bonding and relax (events_at_assembly "
                                                    "then counts the pairs the locked-in stress breaks)");
     examples::add_common_options(app, c);
@@ -76,7 +77,10 @@ int main(int argc, char** argv) {
                 throw InvalidArgument(fmt::format("--packing {}: its box is {:g} x {:g} um, but --size-um is {:g}",
                                                   packing_file, packing->width * 1e6, packing->height * 1e6, size_um));
         }
-        io::RunFolder run(c.out, app.get_name());
+        io::RunFolder run(c.out, app.get_name(),
+                          {{"--packing", packing_file},
+                           {"--parameters", parameters_dir.empty() ? specimen::default_parameters_dir()
+                                                                   : std::filesystem::path(parameters_dir)}});
         fmt::print("RVE #{}: {:g} um, V_f {:g}: fibres, {}...\n", c.seed, size_um, vf,
                    packing ? "bonding the packing of " + packing_file : std::string("packing, bonding"));
         const auto rve = packing ? specimen::make_rve(spec, std::move(*packing)) : specimen::make_rve(spec);

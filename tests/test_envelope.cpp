@@ -252,12 +252,16 @@ TEST_CASE("envelope folder: a rerun with other materials or another sigma0 is re
     const std::string first = text(1e6);
     CHECK(first.find("matrix.json") != std::string::npos);
     CHECK(first.find("sigma0 1000000") != std::string::npos);
-    sweep::claim_folder(dir / "env", first);
-    CHECK_NOTHROW(sweep::claim_folder(dir / "env", first));  // the same settings resume
+    {
+        const auto live = sweep::claim_folder(dir / "env", first);
+        // One sweep per folder: a second one while the first holds it is refused with its pid.
+        CHECK_THROWS_WITH((void)sweep::claim_folder(dir / "env", first), doctest::Contains("in use by another run"));
+    }
+    CHECK_NOTHROW((void)sweep::claim_folder(dir / "env", first));  // the same settings resume
     CHECK(text(0.0) != first);
-    CHECK_THROWS_WITH(sweep::claim_folder(dir / "env", text(0.0)), doctest::Contains("a sweep folder of other settings"));
+    CHECK_THROWS_WITH((void)sweep::claim_folder(dir / "env", text(0.0)), doctest::Contains("a sweep folder of other settings"));
     std::ofstream(dir / "parameters" / "matrix.json", std::ios::app) << "\n";  // same values, other file
     const std::string recalibrated = text(1e6);
     CHECK(recalibrated != first);
-    CHECK_THROWS_WITH(sweep::claim_folder(dir / "env", recalibrated), doctest::Contains("other settings"));
+    CHECK_THROWS_WITH((void)sweep::claim_folder(dir / "env", recalibrated), doctest::Contains("other settings"));
 }

@@ -1,5 +1,7 @@
 // Output writers: CSV, JSON summary, run folders, VTK frames, SVG pictures and plots, PNG, progress lines.
 #include <doctest/doctest.h>
+
+#include <unistd.h>
 #include "test_out.hpp"
 
 #include "crackle/io/csv.hpp"
@@ -328,6 +330,111 @@ TEST_CASE("run folder: a folder no run wrote is refused, never moved") {
     RunFolder run(empty, "test_io");
     CHECK(fs::exists(empty / "RUNNING"));
     run.finish({});
+}
+
+namespace {
+std::string run_folder_refusal(auto&& open) {
+    try {
+        open();
+    } catch (const RunFolderError& e) {
+        return e.what();
+    }
+    return "";
+}
+}  // namespace
+
+TEST_CASE("run folder: one run at a time; a second run or a resume of a live folder is refused naming its pid") {
+    const fs::path dir = fresh_dir("io_run_folder_live");
+    const std::string pid = fmt::format("pid {}", getpid());
+    {
+        RunFolder first(dir, "test_io");
+        // flock is per open file: a second opening conflicts even within one process.
+        const auto second = run_folder_refusal([&] { RunFolder again(dir, "test_io"); });
+        CHECK(second.find("in use by another run") != std::string::npos);
+        CHECK(second.find(pid) != std::string::npos);
+        CHECK(run_folder_refusal([&] { RunFolder again(dir, "test_io", RunFolder::Continue{}); }).find(pid) !=
+              std::string::npos);
+        CHECK_FALSE(fs::exists(dir.string() + ".previous"));  // the live folder was not moved aside
+        CHECK(refusal(dir).find("the run is going on") != std::string::npos);
+        first.finish({});
+    }
+    // A killed run's marker (no process holds its lock) blocks nothing, and says it was killed.
+    const fs::path killed = fresh_dir("io_run_folder_killed");
+    fs::create_directories(killed);
+    write_file_atomically(killed / "RUNNING", "pid 4242\nstarted 2024-01-01T00:00:00Z\nprogram x\n");
+    CHECK(refusal(killed).find("the run was killed") != std::string::npos);
+    {
+        RunFolder rerun(killed, "test_io");
+        CHECK(read_text_file(rerun.previous() / "RUNNING").find("pid 4242") != std::string::npos);  // kept: it was killed
+        rerun.finish({});
+    }
+    const fs::path resumable = fresh_dir("io_run_folder_resumable");
+    fs::create_directories(resumable);
+    write_file_atomically(resumable / "RUNNING", "pid 4242\nstarted 2024-01-01T00:00:00Z\nprogram x\n");
+    {
+        RunFolder resumed(resumable, "test_io", RunFolder::Continue{});
+        CHECK(read_text_file(resumable / "RUNNING").find(pid) != std::string::npos);
+        resumed.finish({});
+    }
+    // A finished folder that cannot be moved aside is left as it was: no marker in it.
+    const fs::path blocked = fresh_dir("io_run_folder_blocked");
+    { RunFolder(blocked, "test_io").finish({}); }
+    fs::create_directories(blocked.string() + ".previous");
+    write_file_atomically(blocked.string() + ".previous/notes.txt", "mine\n");
+    CHECK(run_folder_refusal([&] { RunFolder again(blocked, "test_io"); }).find("in the way") != std::string::npos);
+    CHECK_FALSE(fs::exists(blocked / "RUNNING"));
+    CHECK(require_complete_run(blocked).at("complete") == 1.0);
+}
+
+TEST_CASE("run folder: a summary with a NaN its key did not declare is not complete; csv refuses NaN likewise") {
+    const fs::path dir = fresh_dir("io_run_folder_nan");
+    {
+        RunFolder run(dir, "test_io");
+        JsonSummary s;
+        s.set("E_Pa", NAN).set("crack_angle_deg", NAN).may_be_empty("crack_angle_deg");
+        CHECK(run_folder_refusal([&] { run.finish(s); }).find("no finite value for E_Pa") != std::string::npos);
+    }
+    CHECK(refusal(dir).find("\"complete\": false") != std::string::npos);
+    CHECK_FALSE(fs::exists(dir / "RUNNING"));
+    {
+        RunFolder run(dir, "test_io");
+        JsonSummary s;
+        s.set("crack_angle_deg", NAN).may_be_empty("crack_angle_deg");
+        run.finish(s);
+    }
+    CHECK(require_complete_run(dir).at("complete") == 1.0);
+
+    CsvWriter csv(dir / "t.csv", {"strain", "angle"}, {"angle"});
+    csv.row(0.5, NAN);  // a column that may be empty: an empty field
+    try {
+        csv.row(NAN, 1.0);
+        FAIL("NaN written to a column that may not be empty");
+    } catch (const crackle::InvalidArgument& e) {
+        CHECK(std::string(e.what()).find("column 'strain' of row 2 is nan") != std::string::npos);
+    }
+    const double inf[] = {1.0, INFINITY};
+    csv.row(inf);
+    CHECK(read_text_file(dir / "t.csv") == "strain,angle\n0.5,\n1,\n");
+    CHECK_THROWS_AS(CsvWriter(dir / "u.csv", {"a"}, {"b"}), crackle::InvalidArgument);
+}
+
+TEST_CASE("run folder: an output folder that is, contains or lies inside an input is refused, naming the option") {
+    const fs::path root = fresh_dir("io_run_folder_inputs");
+    fs::create_directories(root / "params");
+    write_file_atomically(root / "params" / "matrix.json", "{}\n");
+    const auto why = [&](const fs::path& out, RunInputs in) {
+        return run_folder_refusal([&] { RunFolder run(out, "test_io", in); });
+    };
+    CHECK(why(root / "params", {{"--parameters", root / "params"}}).find("is the folder of --parameters") !=
+          std::string::npos);
+    CHECK(why(root / "params/", {{"--parameters", root / "." / "params"}}).find("--parameters") != std::string::npos);
+    CHECK(why(root, {{"--parameters", root / "params"}}).find("contains the folder of --parameters") != std::string::npos);
+    CHECK(why(root / "params" / "run", {{"--packing", root / "params" / "matrix.json"}}).find("is inside the folder of "
+                                                                                             "--packing") !=
+          std::string::npos);
+    CHECK(fs::exists(root / "params" / "matrix.json"));
+    CHECK_FALSE(fs::exists(root / "params" / "run"));
+    CHECK(why(root / "elsewhere", {{"--parameters", root / "params"}, {"--packing", ""}}).empty());
 }
 
 TEST_CASE("vtk: vtp frame has the counts, arrays and finite values; pvd stays valid") {

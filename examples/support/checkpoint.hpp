@@ -99,10 +99,12 @@ inline void keep_resolved_defaults(const CLI::App& app, std::initializer_list<st
         if (app.count(flag) == 0) kept.push_back(flag), kept.push_back(fmt::format("{}", value));
 }
 
-// A fresh run folder, or with --resume the folder being continued (its files stay).
-inline crackle::io::RunFolder open_run_folder(const std::string& out, std::string_view program, const CheckpointCli& c) {
-    if (c.resume.empty()) return crackle::io::RunFolder(out, program);
-    return crackle::io::RunFolder(out, program, crackle::io::RunFolder::Continue{});
+// A fresh run folder, or with --resume the folder being continued (its files stay); refused when
+// a live run holds it or it overlaps one of the run's `inputs` (io/run_inputs.hpp).
+inline crackle::io::RunFolder open_run_folder(const std::string& out, std::string_view program, const CheckpointCli& c,
+                                              const crackle::io::RunInputs& inputs = {}) {
+    if (c.resume.empty()) return crackle::io::RunFolder(out, program, inputs);
+    return crackle::io::RunFolder(out, program, crackle::io::RunFolder::Continue{}, inputs);
 }
 
 // SIGINT and SIGTERM set the flag returned (a run then writes a last checkpoint and stops);

@@ -1,7 +1,9 @@
 #pragma once
 // A run's output folder that cannot be mistaken for something it is not:
 //   - a RUNNING marker (pid, start time, program) is written before anything else and removed
-//     last, so a folder left by a killed run says so;
+//     last, so a folder left by a killed run says so; the run holds an exclusive lock on it
+//     (run_lock.hpp), so a second run or a resume into a folder in use is refused with its pid;
+//   - a folder that overlaps one of the run's inputs is refused (run_inputs.hpp);
 //   - an earlier run's files are moved aside to "<dir>.previous" first, so a rerun never leaves
 //     an old summary beside a new partial CSV;
 //   - summary.json (written atomically) carries "complete": true only from finish(); a run that
@@ -11,8 +13,11 @@
 // and no RUNNING marker.
 #include "crackle/io/file.hpp"
 #include "crackle/io/json.hpp"
+#include "crackle/io/run_inputs.hpp"
+#include "crackle/io/run_lock.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <chrono>
 #include <ctime>
@@ -26,14 +31,7 @@
 
 namespace crackle::io {
 
-inline constexpr const char* run_marker_name = "RUNNING";
 inline constexpr const char* run_summary_name = "summary.json";
-
-// A folder refused as a run folder, or a run folder that is not finished.
-class RunFolderError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
 
 namespace detail {
 inline bool is_empty_dir(const std::filesystem::path& d) {
@@ -56,11 +54,14 @@ inline std::string utc_now() {
 class RunFolder {
 public:
     // Creates `dir` (an existing earlier run folder is first renamed to "<dir>.previous",
-    // replacing an older one) and writes the RUNNING marker. Throws RunFolderError for a
-    // non-empty folder that no run wrote, and for an empty path.
-    explicit RunFolder(std::filesystem::path dir, std::string_view program = "crackle") : dir_(std::move(dir)) {
+    // replacing an older one) and writes the RUNNING marker, locked. Throws RunFolderError for a
+    // non-empty folder that no run wrote, a folder a live run holds, a folder that overlaps one
+    // of `inputs`, and for an empty path.
+    explicit RunFolder(std::filesystem::path dir, std::string_view program = "crackle", const RunInputs& inputs = {})
+        : dir_(std::move(dir)) {
         namespace fs = std::filesystem;
         if (dir_.empty()) throw RunFolderError("run folder: the output folder path is empty");
+        refuse_output_over_inputs(dir_, inputs);
         if (fs::exists(dir_) && !fs::is_directory(dir_))
             throw RunFolderError(fmt::format("run folder '{}': exists and is not a folder", dir_.string()));
         if (fs::exists(dir_) && !detail::is_empty_dir(dir_)) {
@@ -69,33 +70,41 @@ public:
                     "run folder '{}': not empty and not an earlier run's folder (no {} or {}); "
                     "give an empty or new folder",
                     dir_.string(), run_summary_name, run_marker_name));
+            // Held while the folder moves aside, so that no live run's folder is ever moved and
+            // two runs starting together cannot both move it. A killed run's marker goes along.
+            const bool killed_run = fs::exists(dir_ / run_marker_name);
+            RunLock earlier(dir_, killed_run ? std::nullopt
+                                             : std::optional<std::string_view>(fmt::format(
+                                                   "pid {}\nmoving to .previous\nprogram {}\n", getpid(), program)));
             previous_ = previous_path();
-            if (fs::exists(previous_)) {
-                if (!detail::is_empty_dir(previous_) && !detail::looks_like_run_folder(previous_))
-                    throw RunFolderError(fmt::format("run folder '{}': '{}' is in the way and no run wrote it",
-                                                     dir_.string(), previous_.string()));
-                fs::remove_all(previous_);
+            try {
+                move_aside();
+            } catch (...) {  // the finished folder stays as it was: without a marker
+                std::error_code ignored;
+                if (!killed_run) fs::remove(dir_ / run_marker_name, ignored);
+                throw;
             }
-            fs::rename(dir_, previous_);
+            if (!killed_run) fs::remove(previous_ / run_marker_name);
         }
         fs::create_directories(dir_);
-        write_file_atomically(dir_ / run_marker_name,
-                              fmt::format("pid {}\nstarted {}\nprogram {}\n", getpid(), detail::utc_now(), program));
+        lock_ = RunLock(dir_, fmt::format("pid {}\nstarted {}\nprogram {}\n", getpid(), detail::utc_now(), program));
     }
     // Continues the unfinished run in `dir` (a resume from its checkpoint): its files stay and
-    // the RUNNING marker is written again. Refuses a folder no run wrote, and a finished run.
+    // the RUNNING marker is written again, locked. Refuses a folder no run wrote, a finished
+    // run, a run still going on (its lock held), and a folder that overlaps one of `inputs`.
     struct Continue {};
-    RunFolder(std::filesystem::path dir, std::string_view program, Continue) : dir_(std::move(dir)) {
+    RunFolder(std::filesystem::path dir, std::string_view program, Continue, const RunInputs& inputs = {})
+        : dir_(std::move(dir)) {
         if (!std::filesystem::is_directory(dir_) || !detail::looks_like_run_folder(dir_))
             throw RunFolderError(fmt::format("run folder '{}': no earlier run there to continue", dir_.string()));
+        refuse_output_over_inputs(dir_, inputs);
         if (!std::filesystem::exists(dir_ / run_marker_name) && std::filesystem::exists(dir_ / run_summary_name)) {
             const auto n = parse_flat_json(read_text_file(dir_ / run_summary_name), (dir_ / run_summary_name).string());
             if (const auto it = n.find("complete"); it != n.end() && it->second == 1.0)
                 throw RunFolderError(fmt::format("run folder '{}': the run there is complete; nothing to continue",
                                                  dir_.string()));
         }
-        write_file_atomically(dir_ / run_marker_name,
-                              fmt::format("pid {}\nresumed {}\nprogram {}\n", getpid(), detail::utc_now(), program));
+        lock_ = RunLock(dir_, fmt::format("pid {}\nresumed {}\nprogram {}\n", getpid(), detail::utc_now(), program));
     }
     RunFolder(const RunFolder&) = delete;
     RunFolder& operator=(const RunFolder&) = delete;
@@ -116,7 +125,14 @@ public:
     const std::filesystem::path& previous() const { return previous_; }
 
     // The run reached its target: summary.json with "complete": true, then the marker goes.
+    // A summary with a non-finite value its key did not declare may be empty is no result:
+    // it is written "complete": false naming the keys, and RunFolderError is thrown.
     void finish(JsonSummary summary) {
+        if (const auto bad = summary.undeclared_nonfinite_keys(); !bad.empty()) {
+            const auto why = fmt::format("the run ended, but its summary has no finite value for {}", fmt::join(bad, ", "));
+            fail(why, std::move(summary));
+            throw RunFolderError(fmt::format("run folder '{}': {}", dir_.string(), why));
+        }
         summary.set("complete", true);
         close(summary);
     }
@@ -128,6 +144,19 @@ public:
     }
 
 private:
+    void move_aside() {
+        namespace fs = std::filesystem;
+        if (fs::exists(previous_)) {
+            if (!detail::is_empty_dir(previous_) && !detail::looks_like_run_folder(previous_))
+                throw RunFolderError(fmt::format("run folder '{}': '{}' is in the way and no run wrote it",
+                                                 dir_.string(), previous_.string()));
+            if (const auto holder = run_lock_holder(previous_))
+                throw RunFolderError(fmt::format("run folder '{}': '{}' is in use by another run ({})", dir_.string(),
+                                                 previous_.string(), *holder));
+            fs::remove_all(previous_);
+        }
+        fs::rename(dir_, previous_);
+    }
     std::filesystem::path previous_path() const {
         auto p = dir_.lexically_normal();
         if (p.filename().empty()) p = p.parent_path();  // "out/run/" -> "out/run"
@@ -136,14 +165,13 @@ private:
     }
     void close(const JsonSummary& summary) {
         summary.write(dir_ / run_summary_name);
-        std::error_code ec;
-        std::filesystem::remove(dir_ / run_marker_name, ec);
-        if (ec) throw_io_error("remove the run marker", dir_ / run_marker_name, ec.value());
         done_ = true;
+        lock_.remove_marker();
     }
 
     std::filesystem::path dir_;
     std::filesystem::path previous_;
+    RunLock lock_;
     bool done_ = false;
 };
 
@@ -156,11 +184,10 @@ inline std::map<std::string, double> require_complete_run(const std::filesystem:
     };
     if (!fs::is_directory(dir)) throw refuse("no such folder");
     if (fs::exists(dir / run_marker_name)) {
-        std::string marker = read_text_file(dir / run_marker_name);
-        for (char& c : marker)
-            if (c == '\n') c = ' ';
-        throw refuse(fmt::format("its {} marker is still there ({}): the run is going on or was killed",
-                                 run_marker_name, marker.empty() ? "empty" : marker.substr(0, marker.size() - 1)));
+        if (const auto holder = run_lock_holder(dir))
+            throw refuse(fmt::format("its {} marker is still there ({}): the run is going on", run_marker_name, *holder));
+        throw refuse(fmt::format("its {} marker is still there ({}): the run was killed", run_marker_name,
+                                 detail::one_line(read_text_file(dir / run_marker_name))));
     }
     if (!fs::exists(dir / run_summary_name)) throw refuse(fmt::format("it has no {}", run_summary_name));
     const auto text = read_text_file(dir / run_summary_name);

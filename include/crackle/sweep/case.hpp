@@ -41,8 +41,8 @@ inline constexpr std::string_view out_placeholder = "{out}";
 inline constexpr std::string_view case_flag = "--crackle-sweep-case";
 
 // Names the runner writes into the sweep folder; no case may take them.
-inline constexpr std::array<std::string_view, 4> reserved_names = {"table.csv", "timings.csv", "failures.csv",
-                                                                   "sweep_status.json"};
+inline constexpr std::array<std::string_view, 6> reserved_names = {"table.csv", "timings.csv", "failures.csv",
+                                                                   "sweep_status.json", "summary.json", "RUNNING"};
 
 inline void validate_case_id(std::string_view id) {
     if (id.empty()) throw InvalidArgument("sweep case id is empty: it names the case's folder");
