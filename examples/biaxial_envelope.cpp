@@ -7,6 +7,7 @@
 // from the calibrated materials (--parameters, --sigma0), named with digests in settings.txt.
 //   biaxial_envelope --quick --out out/envelope_quick          (30 um RVE #1, 7 points)
 //   biaxial_envelope --paper --seeds 3 --out out/envelope      (63 um RVEs #1-#3, 13 points each)
+#include "crackle/experiment/converged_settings.hpp"
 #include "crackle/experiment/envelope_case.hpp"
 #include "crackle/experiment/envelope_sweep.hpp"
 
@@ -158,13 +159,18 @@ int main(int argc, char** argv) {
         if (app.count("--path-a-rate") == 0 && paper) s.path_a_rate = 3.7e-6;
         if (app.count("--dt-factor") == 0 && paper) s.dt_factor = 1.0;
         s.seed = c.seed;
+        examples::check_seed_range(s.seed, s.seeds);
+        const auto unchecked = outside_converged_settings(EnvelopeRates{s.rate, s.rate_of(BiaxialPath::shear),
+                                                                        s.rate_of(BiaxialPath::path_a), s.dt_factor});
+        if (sweep::is_lead_process())
+            for (const auto& line : unchecked) fmt::print(stderr, "note: {}\n", line);
         // Resolved once here (a bad folder is refused before any case runs); the cases get it absolute.
         s.materials.parameters = std::filesystem::absolute(s.materials.dir()).lexically_normal().string();
         const auto spec = rve_spec(s, s.seed);
         const auto ma = examples::materials_args(s.materials);
         const auto t0 = std::chrono::steady_clock::now();
         const std::filesystem::path dir = c.out;
-        sweep::claim_folder(dir, s.text(spec));
+        auto lock = sweep::claim_folder(dir, s.text(spec), {{"--parameters", s.materials.dir()}});
         auto args_of = [&](const EnvelopeCase& e) {
             std::vector<std::string> a{"--id", e.id, "--path", to_string(e.path), "--target", fmt::format("{}", e.target),
                                        "--fraction", fmt::format("{}", e.fraction), "--seed", std::to_string(e.seed),
@@ -176,18 +182,21 @@ int main(int argc, char** argv) {
         sweep::Options opt;
         opt.keep_on_rerun = {examples::checkpoint_file, experiment::start_checkpoint(examples::checkpoint_file).string()};
         opt.volatile_keys.push_back("resumed_from_step");
+        // Not every case has a crack band or a held stress to measure.
+        opt.may_be_empty = {"crack_angle_deg", "held_worst_relative", "held_error_at_peak"};
         opt.workers = workers, opt.threads_per_case = app.count("--threads") ? static_cast<unsigned>(c.threads) : 0u;
         if (!c.quiet) opt.on_progress = sweep::progress_printer(stdout);
         std::vector<std::uint64_t> seeds(s.seeds);
         std::iota(seeds.begin(), seeds.end(), s.seed);  // RVEs #seed .. #seed+N-1
         auto env = run_envelope_sweep(dir, seeds, plan, args_of, opt);
         io::JsonSummary settings;
-        settings.set("size_um", s.size_um).set("seeds", s.seeds);
+        settings.set("size_um", s.size_um).set("seeds", s.seeds).set("converged_settings", unchecked.empty());
         examples::set_materials_summary(settings, spec);
         const auto title = fmt::format("{:g} um RVE #{}{}", s.size_um, s.seed, s.seeds > 1 ? fmt::format("-#{}", s.seed + s.seeds - 1) : "");
         const auto js = envelope_summary(dir, env, std::move(settings), title,
                                          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         if (sweep::is_lead_process()) js.write(dir / "summary.json"), fmt::print("wrote {}: {} of {} cases\n", c.out, env.points.size(), env.cases);
+        lock.remove_marker();
         if (!env.problems.empty())
             throw examples::RunFailed(fmt::format("{} problem(s), first: {}", env.problems.size(), env.problems.front()));
     });

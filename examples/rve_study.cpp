@@ -79,14 +79,17 @@ int main(int argc, char** argv) {
         if (quick && paper) throw InvalidArgument("--quick and --paper: give one of them");
         if (sizes.empty()) sizes = paper ? std::vector<double>{30, 40, 50, 63, 80, 100} : std::vector<double>{30, 40};
         if (seeds == 0) seeds = paper ? 5 : 2;
+        examples::check_seed_range(c.seed, seeds);
         const auto mat = materials_of(parameters, interface_modulus);  // refuses a bad folder before any case starts
         const auto t0 = std::chrono::steady_clock::now();
         const std::filesystem::path dir = c.out;
-        sweep::claim_folder(dir, fmt::format("rve_study vf {} matrix {} fibre {}{}", vf, mat.matrix_file, mat.fibre_file,
-                                               interface_modulus > 0 ? fmt::format(" interface {}", interface_modulus) : ""));
+        auto lock = sweep::claim_folder(dir, fmt::format("rve_study vf {} matrix {} fibre {}{}", vf, mat.matrix_file, mat.fibre_file,
+                                               interface_modulus > 0 ? fmt::format(" interface {}", interface_modulus) : ""),
+                                        {{"--parameters", parameters.empty() ? specimen::default_parameters_dir()
+                                                                             : std::filesystem::path(parameters)}});
         sweep::Sweep sw{dir};
         for (double L : sizes)
-            for (std::uint64_t k = c.seed; k < c.seed + seeds; ++k) {
+            for (std::uint64_t n = 0, k = c.seed; n < seeds; ++n, ++k) {  // k <= 2^64 - 1 (check_seed_range)
                 std::vector<std::string> a{"--size-um", fmt::format("{}", L), "--seed", std::to_string(k), "--vf",
                                            fmt::format("{}", vf), "--interface-modulus",
                                            fmt::format("{}", interface_modulus), "--out", "{out}"};
@@ -102,9 +105,14 @@ int main(int argc, char** argv) {
         const auto rep = sweep::run(sw, opt);
         std::vector<ElasticityRow> rows;
         std::vector<std::string> problems;
+        if (!rep.interrupted.empty()) problems.push_back(rep.interrupted);
         for (const auto& cr : rep.cases)
-            if (cr.state == sweep::CaseState::failed) problems.push_back(fmt::format("case {} failed: {}", cr.id, cr.error));
-            else rows.push_back(elasticity_row_from(cr.summary, cr.id));
+            if (cr.state == sweep::CaseState::failed) {
+                const auto why = sweep::failure_reason(cr, 1);
+                problems.push_back(fmt::format("case {} failed: {}{}", cr.id, cr.error, why.empty() ? "" : ": " + why.back()));
+            } else {
+                rows.push_back(elasticity_row_from(cr.summary, cr.id));
+            }
         if (!sweep::is_lead_process()) return;
         io::JsonSummary js;
         js.set("cases", rep.cases.size()).set("finished", rows.size()).set("sizes", sizes.size()).set("seeds", seeds);
@@ -121,7 +129,9 @@ int main(int argc, char** argv) {
         js.set("wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         for (std::size_t i = 0; i < problems.size(); ++i) js.set(fmt::format("problem_{}", i + 1), problems[i]);
         js.set("complete", problems.empty());
+        if (!problems.empty()) js.set("failure", problems.front());
         js.write(dir / "summary.json");
+        lock.remove_marker();
         fmt::print("wrote {}: {} of {} cases\n", dir.string(), rows.size(), rep.cases.size());
         if (!problems.empty()) throw examples::RunFailed(fmt::format("{} problem(s), first: {}", problems.size(), problems.front()));
     });

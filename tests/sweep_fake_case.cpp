@@ -1,12 +1,13 @@
 // A stand-in for an example program, for the sweep tests: writes a summary.json that
 // depends only on its arguments, or fails in the way it is told to.
-//   sweep_fake_case --out DIR --x NUMBER [--mode ok|fail|abort|incomplete|truncated|no-summary]
+//   sweep_fake_case --out DIR --x NUMBER [--mode ok|fail|abort|incomplete|truncated|no-summary|nan]
 //                   [--counter FILE] [--sleep-ms N] [--report-env 1]
 // --counter appends one line per run, so a test can tell which cases ran again;
 // --report-env adds the OMP_NUM_THREADS it was given and whether it saw OMPI_ variables.
 #include "crackle/io/json.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -56,7 +57,7 @@ int main(int argc, char** argv) {
         return 0;
     }
     crackle::io::JsonSummary s;
-    s.set("x", x).set("square", x * x).set("label", "x=" + std::to_string(x)).set("tenth", x / 10.0);
+    s.set("x", x).set("square", mode == "nan" ? NAN : x * x).set("label", "x=" + std::to_string(x)).set("tenth", x / 10.0);
     s.set("wall_s", 1e-3 * sleep_ms + 1e-9 * static_cast<double>(std::chrono::steady_clock::now().time_since_epoch().count() % 1000));
     if (report_env) {
         const char* omp = std::getenv("OMP_NUM_THREADS");

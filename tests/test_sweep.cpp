@@ -7,8 +7,14 @@
 #include "test_out.hpp"
 #include <nlohmann/json.hpp>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <thread>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -250,6 +256,94 @@ TEST_CASE("progress lines and ETA follow the cases run") {
     r.state = CaseState::failed;
     r.error = "exit code 3";
     CHECK(progress_line({10, 10, r, 30.0, 0.0}) == "[sweep] 10/10  c63_s2  FAILED (exit code 3)  0.4 s");
+    // The reason a case failed is the last lines of its log, printed under it by the parent.
+    r.log_tail = {"step 1", "", "c63_s2: error: --sigma0 1e+300: too large", ""};
+    CHECK(progress_line({10, 10, r, 30.0, 0.0}, 1) ==
+          "[sweep] 10/10  c63_s2  FAILED (exit code 3)  0.4 s\n    c63_s2: error: --sigma0 1e+300: too large");
+}
+
+TEST_CASE("a case that says it is complete with a null value is failed unless the key may be empty") {
+    const auto dir = fresh_dir("null_value");
+    Sweep s{dir};
+    s.add(fake("nan", 1, "nan"));
+    const auto rep = run(s, quiet(1));
+    REQUIRE(rep.cases.size() == 1);
+    CHECK(rep.cases[0].state == CaseState::failed);
+    CHECK(rep.cases[0].error.find("no finite value for 'square'") != std::string::npos);
+    Options allowed = quiet(1);
+    allowed.may_be_empty = {"square"};
+    CHECK(run(s, allowed).cases[0].state == CaseState::skipped);  // finished: its null is allowed
+    CHECK(run(s, quiet(1)).cases[0].state == CaseState::failed);   // not skipped where it is not
+}
+
+TEST_CASE("a case folder another live run holds is not cleared or run again; the case fails naming the pid") {
+    const auto dir = fresh_dir("case_in_use");
+    Sweep s{dir};
+    s.add(fake("busy", 1)).add(fake("free", 2));
+    fs::create_directories(dir / "busy");
+    std::ofstream(dir / "busy" / "mine.txt") << "still being written\n";
+    const io::RunLock other(dir / "busy", "pid 777\nprogram an orphan\n");  // a case left running
+    const auto rep = run(s, quiet(2));
+    CHECK(rep.failed == 1);
+    CHECK(rep.cases[0].error.find("pid 777") != std::string::npos);
+    CHECK(fs::exists(dir / "busy" / "mine.txt"));
+    CHECK(rep.cases[1].state == CaseState::done);
+    CHECK_FALSE(fs::exists(dir / "free" / "RUNNING"));  // a finished case's marker is gone
+}
+
+TEST_CASE("SIGTERM to the sweep is passed to the cases in flight; the rest do not start; the report says why") {
+    const auto dir = fresh_dir("interrupted");
+    Sweep s{dir};
+    for (int i = 0; i < 4; ++i) {
+        Case c = fake(fmt::format("slow{}", i), i);
+        c.args.insert(c.args.end(), {"--sleep-ms", "20000"});
+        s.add(c);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    std::thread killer([] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(500));
+        kill(getpid(), SIGTERM);
+    });
+    const auto rep = run(s, quiet(2));
+    killer.join();
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    CHECK(took < 10.0);  // the cases were stopped, not waited for
+    CHECK_FALSE(rep.ok());
+    CHECK(rep.interrupted.find("signal 15") != std::string::npos);
+    REQUIRE(rep.cases.size() == 4);
+    CHECK(rep.cases[0].signal == SIGTERM);  // the fake case has no handler: the signal ends it
+    CHECK(rep.cases[1].signal == SIGTERM);
+    CHECK(rep.cases[2].error.find("not started") != std::string::npos);
+    CHECK(rep.cases[3].id == "slow3");
+    CHECK(slurp(dir / "sweep_status.json").find("\"interrupted\"") != std::string::npos);
+    crackle::sweep::detail::stop_count = 0;  // the test process goes on as if no signal came
+}
+
+TEST_CASE("a case process dies with its sweep (PR_SET_PDEATHSIG), however the sweep dies") {
+    const auto dir = fresh_dir("orphan");
+    const auto pid_file = dir / "child.pid";
+    const pid_t sweep_pid = fork();
+    REQUIRE(sweep_pid >= 0);
+    if (sweep_pid == 0) {  // a sweep process that starts a long case, then is killed
+        ChildProcess child("sleep", {"60"}, dir / "log.txt", child_environment({}));
+        std::ofstream(pid_file) << child.pid() << "\n";
+        std::this_thread::sleep_for(std::chrono::seconds(60));
+        _exit(0);
+    }
+    for (int i = 0; i < 200 && !fs::exists(pid_file); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const pid_t case_pid = std::stoi(slurp(pid_file));
+    kill(sweep_pid, SIGKILL);
+    int st = 0;
+    waitpid(sweep_pid, &st, 0);
+    // Gone, or a zombie waiting for whoever adopted it: not running on.
+    auto running = [&] {
+        std::ifstream stat(fmt::format("/proc/{}/stat", case_pid));
+        std::string pid, name, state;
+        return stat >> pid >> name >> state && state != "Z" && state != "X";
+    };
+    for (int i = 0; i < 100 && running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    CHECK_FALSE(running());
 }
 
 TEST_CASE("cases get OMP_NUM_THREADS for their share of the cores and no MPI launcher variables") {

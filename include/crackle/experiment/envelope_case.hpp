@@ -106,7 +106,7 @@ inline void write_envelope_files(const std::filesystem::path& dir, std::span<con
 // wall_s, complete, problem_N. Missing uniaxial strengths are a problem, not an exception.
 inline io::JsonSummary envelope_summary(const std::filesystem::path& dir, EnvelopeSweep& env, io::JsonSummary js,
                                         const std::string& title, double wall_seconds) {
-    auto& [pts, problems, cases] = env;
+    auto& [pts, problems, cases, interrupted] = env;
     js.set("cases", cases).set("points", pts.size());
     if (std::any_of(pts.begin(), pts.end(), [](const EnvelopePoint& p) { return p.uniaxial(); })) try {
             const auto st = uniaxial_strengths(pts);
@@ -121,6 +121,7 @@ inline io::JsonSummary envelope_summary(const std::filesystem::path& dir, Envelo
         js.set("paths_compared", paths.size()).set("paths_radius_ratio_min", lo).set("paths_radius_ratio_max", hi);
     }
     js.set("wall_s", wall_seconds).set("complete", problems.empty());
+    if (!problems.empty()) js.set("failure", problems.front());
     for (std::size_t i = 0; i < problems.size(); ++i) js.set(fmt::format("problem_{}", i + 1), problems[i]);
     return js;
 }

@@ -31,15 +31,23 @@ struct EnvelopeSweep {
     std::vector<EnvelopePoint> points;  // of the finished cases, in the sweep's order
     std::vector<std::string> problems;  // empty when every case finished and reached its target
     std::size_t cases = 0;              // cases in the last sweep run
+    std::string interrupted;            // why the sweep stopped early (sweep::Report::interrupted)
 };
 
 namespace detail {
+// A failed case's problem names what its log says last (the case's own error), not only how
+// it ended. An interrupted sweep's reason comes first.
 inline void collect(const sweep::Report& rep, EnvelopeSweep& out) {
     out.points.clear();
     out.cases = rep.cases.size();
+    if (!rep.interrupted.empty()) out.problems.push_back(rep.interrupted), out.interrupted = rep.interrupted;
     for (const auto& c : rep.cases)
-        if (c.state == sweep::CaseState::failed) out.problems.push_back(fmt::format("case {} failed: {}", c.id, c.error));
-        else out.points.push_back(envelope_point_from_summary(c.id, c.summary));
+        if (c.state == sweep::CaseState::failed) {
+            const auto why = sweep::failure_reason(c, 1);
+            out.problems.push_back(fmt::format("case {} failed: {}{}", c.id, c.error, why.empty() ? "" : ": " + why.back()));
+        } else {
+            out.points.push_back(envelope_point_from_summary(c.id, c.summary));
+        }
 }
 }  // namespace detail
 

@@ -2,6 +2,7 @@
 // Runs cases of a sweep as child processes, up to a number of slots at once, and judges each
 // one when it ends: done only if it exited 0 AND left a complete summary.json. Used by the
 // local pool and by every MPI rank alike.
+#include "crackle/io/run_lock.hpp"
 #include "crackle/sweep/case.hpp"
 #include "crackle/sweep/process.hpp"
 #include "crackle/sweep/report.hpp"
@@ -54,17 +55,24 @@ public:
     bool has_free_slot() const { return running_.size() < slots_; }
     std::size_t running() const { return running_.size(); }
 
-    // Clears the case's folder (an unfinished case leaves nothing behind to be mistaken for
-    // output of this run; but Options::keep_on_rerun) and starts it. A case that cannot start is
-    // a failed result at once.
+    // Locks the case's folder (io/run_lock.hpp: the lock is shared with the case process, so it
+    // holds while either lives, and a case still running from an earlier sweep is never cleared
+    // under it), clears it (an unfinished case leaves nothing behind to be mistaken for output of
+    // this run; but Options::keep_on_rerun) and starts it. A case that cannot start is a failed
+    // result at once.
     void start(std::size_t index) {
         const Case& c = sweep_.cases().at(index);
         // Absolute, so a case that changes its working directory still finds its folder.
         const auto dir = std::filesystem::absolute(sweep_.case_dir(index));
-        Running r{index, wall_now(), nullptr};
+        Running r{index, wall_now(), {}, nullptr};
         try {
+            std::filesystem::create_directories(dir);
+            r.lock = io::RunLock(dir, fmt::format("pid {}\nsweep case {}\n", getpid(), c.id));
             clear(dir);
-            r.child = std::make_unique<ChildProcess>(c.program, expand_args(c, dir), dir / "log.txt", env_);
+            r.child = std::make_unique<ChildProcess>(c.program, expand_args(c, dir), dir / "log.txt", env_,
+                                                     r.lock.descriptor());
+            r.lock.write(fmt::format("pid {}\nsweep {} case {}\nprogram {}\n", r.child->pid(), getpid(), c.id,
+                                     c.program.string()));
         } catch (const std::exception& e) {
             CaseResult res = base_result(index, r.started);
             res.error = e.what();
@@ -81,6 +89,10 @@ public:
         for (auto it = running_.begin(); it != running_.end();) {
             if (auto st = it->child->poll()) {
                 out.push_back({it->index, judge(it->index, *st, it->started)});
+                try {
+                    it->lock.remove_marker();
+                } catch (const std::exception&) {  // a marker left says no more than an unfinished case
+                }
                 it = running_.erase(it);
             } else {
                 ++it;
@@ -89,13 +101,19 @@ public:
         return out;
     }
 
+    // Passes a signal on to every case in flight (SIGTERM: each writes its last checkpoint).
+    void signal_all(int sig) const {
+        for (const auto& r : running_) r.child->signal(sig);
+    }
+
 private:
     void clear(const std::filesystem::path& dir) const {
         namespace fs = std::filesystem;
         if (fs::is_directory(dir))
             for (const auto& e : std::vector<fs::directory_entry>(fs::directory_iterator(dir), fs::directory_iterator()))
-                if (!e.is_regular_file() || std::find(opt_.keep_on_rerun.begin(), opt_.keep_on_rerun.end(),
-                                                      e.path().filename().string()) == opt_.keep_on_rerun.end())
+                if (e.path().filename() != io::run_marker_name &&
+                    (!e.is_regular_file() || std::find(opt_.keep_on_rerun.begin(), opt_.keep_on_rerun.end(),
+                                                      e.path().filename().string()) == opt_.keep_on_rerun.end()))
                     fs::remove_all(e.path());
         if (fs::exists(dir) && !fs::is_directory(dir)) fs::remove(dir);
         fs::create_directories(dir);
@@ -104,6 +122,7 @@ private:
     struct Running {
         std::size_t index;
         double started;
+        io::RunLock lock;  // declared before child: a child killed on the way out is reaped first
         std::unique_ptr<ChildProcess> child;
     };
 
@@ -121,7 +140,7 @@ private:
         r.exit_code = st.exit_code;
         r.signal = st.signal;
         const auto dir = sweep_.case_dir(index);
-        Summary s = read_summary(dir);
+        Summary s = read_summary(dir, opt_.may_be_empty);
         if (st.ok() && s.complete) {
             r.state = CaseState::done;
             r.summary = std::move(s.values);

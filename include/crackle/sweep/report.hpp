@@ -63,6 +63,9 @@ struct Options {
     // Files of an unfinished case's folder kept when it runs again (its checkpoints, so that it
     // resumes: the case itself must judge them); everything else there is cleared.
     std::vector<std::string> keep_on_rerun{};
+    // Summary keys that may be null in a finished case; null anywhere else fails the case (no
+    // table of NaN from cases that said they were complete).
+    std::vector<std::string> may_be_empty{};
     std::size_t log_tail_lines = 15;       // lines of a failed case's log kept in the report
     bool use_mpi = true;                   // under mpirun with >1 rank (and built with MPI)
     std::function<void(const ProgressEvent&)> on_progress;  // called once per finished case
@@ -74,20 +77,35 @@ struct Report {
     unsigned ranks = 1;             // MPI ranks that ran cases (1 locally)
     unsigned workers = 1;           // concurrent cases per rank
     double wall_s = 0.0;
+    // Why the sweep stopped early: "interrupted by signal 15 (Terminated)"; empty when it ran
+    // every case it had to. The cases it did not start are failed, "not started".
+    std::string interrupted;
 
-    bool ok() const { return failed == 0; }
+    bool ok() const { return failed == 0 && interrupted.empty(); }
     int exit_code() const { return ok() ? 0 : 1; }
 };
+
+// The lines of a failed case's log that say why (its last non-empty ones, at most n): what the
+// case printed as its error, not only its exit code.
+inline std::vector<std::string> failure_reason(const CaseResult& r, std::size_t n) {
+    std::vector<std::string> lines;
+    for (auto it = r.log_tail.rbegin(); it != r.log_tail.rend() && lines.size() < n; ++it)
+        if (it->find_first_not_of(" \t") != std::string::npos) lines.insert(lines.begin(), *it);
+    return lines;
+}
 
 // One line per finished case, e.g.
 //   [sweep] 3/10  c63_s2  done  12.3 s  ETA 1 min 05 s
 //   [sweep] 4/10  c63_s3  FAILED (killed by signal 6 (Aborted))  0.4 s  ETA 58 s
-inline std::string progress_line(const ProgressEvent& e) {
+// and under a failed case the last lines of its log, indented.
+inline std::string progress_line(const ProgressEvent& e, std::size_t reason_lines = 3) {
     const auto& r = e.result;
     std::string state = r.state == CaseState::failed ? fmt::format("FAILED ({})", r.error) : "done";
     const std::string took = r.wall_s < 10 ? fmt::format("{:.1f} s", r.wall_s) : io::Progress::format_duration(r.wall_s);
     std::string s = fmt::format("[sweep] {}/{}  {}  {}  {}", e.done, e.total, r.id, state, took);
     if (e.done < e.total) s += "  ETA " + io::Progress::format_duration(e.eta_s);
+    if (r.state == CaseState::failed)
+        for (const auto& line : failure_reason(r, reason_lines)) s += "\n    " + line;
     return s;
 }
 

@@ -14,8 +14,12 @@
 // - Built with MPI and launched by `mpirun -n N`: cases spread over the ranks (see mpi.hpp);
 //   every rank calls run() alike, rank 0 writes the outputs and calls on_progress, and every
 //   rank gets the same Report back. on_progress must not throw.
-// - A failed case (non-zero exit, signal, no complete summary) is reported in the Report,
+// - A failed case (non-zero exit, signal, no complete summary, a null value not in
+//   Options::may_be_empty, a case folder another live run holds) is reported in the Report,
 //   failures.csv and sweep_status.json, and the others go on.
+// - Locally, SIGINT/SIGTERM to this process are passed to the cases in flight, no case more
+//   starts, and Report::interrupted says why (stop_signals.hpp); cases die with this process
+//   however it dies (process.hpp).
 // - Outputs (tables.hpp): table.csv (same bytes whichever way it ran), timings.csv,
 //   failures.csv, sweep_status.json.
 // Throws InvalidArgument for an empty sweep or a program path that is not an executable, and
@@ -25,6 +29,7 @@
 #include "crackle/sweep/executor.hpp"
 #include "crackle/sweep/mpi.hpp"
 #include "crackle/sweep/report.hpp"
+#include "crackle/sweep/stop_signals.hpp"
 #include "crackle/sweep/summary.hpp"
 #include "crackle/sweep/tables.hpp"
 
@@ -132,7 +137,7 @@ inline Report run(const Sweep& sweep, const Options& opt = {}) {
     on_lead([&] {
         std::filesystem::create_directories(sweep.folder());
         for (std::size_t i = 0; i < sweep.size(); ++i) {
-            Summary s = read_summary(sweep.case_dir(i));
+            Summary s = read_summary(sweep.case_dir(i), opt.may_be_empty);
             if (!s.complete) {
                 todo.push_back(i);
                 continue;
@@ -152,13 +157,29 @@ inline Report run(const Sweep& sweep, const Options& opt = {}) {
         run_over_ranks(sweep, opt, slots, world, todo, record);
 #endif
     } else {
+        // SIGINT/SIGTERM: no case more is started, each one in flight is passed the signal (it
+        // writes its last checkpoint and ends), and the report says the sweep was interrupted.
+        install_stop_handlers();
         CaseExecutor exec(sweep, opt, slots, case_environment(opt.threads_per_case, slots), 0);
-        std::size_t next = 0;
+        std::size_t next = 0, passed_on = stop_signals_received();
         while (next < todo.size() || exec.running() > 0) {
-            while (next < todo.size() && exec.has_free_slot()) exec.start(todo[next++]);
+            const std::size_t signals = stop_signals_received();
+            if (signals > passed_on) exec.signal_all(SIGTERM), passed_on = signals;  // a second one kills at once
+            if (signals > 0 && exec.running() == 0) break;
+            while (signals == 0 && next < todo.size() && exec.has_free_slot()) exec.start(todo[next++]);
             auto finished = exec.poll();
             for (auto& f : finished) record(f.index, std::move(f.result));
             if (finished.empty()) idle_pause();
+        }
+        if (stop_signals_received() > 0) {
+            rep.interrupted = stop_reason();
+            for (; next < todo.size(); ++next) {
+                CaseResult& r = rep.cases[todo[next]];
+                r.id = sweep.cases()[todo[next]].id;
+                r.state = CaseState::failed;
+                r.error = "not started: the sweep was " + rep.interrupted;
+                ++rep.failed;
+            }
         }
     }
 

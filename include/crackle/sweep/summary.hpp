@@ -5,6 +5,7 @@
 // are not reformatted), so table.csv repeats them as written.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -100,7 +101,9 @@ inline Summary parse_summary(const std::string& text) {
     return s;
 }
 
-inline Summary read_summary(const std::filesystem::path& case_dir) {
+// A complete summary with null for a key not in `may_be_empty` is unfinished: no table of NaN
+// from a case that said it was complete.
+inline Summary read_summary(const std::filesystem::path& case_dir, const std::vector<std::string>& may_be_empty = {}) {
     const auto path = case_dir / "summary.json";
     std::ifstream in(path, std::ios::binary);
     if (!in) {
@@ -110,7 +113,15 @@ inline Summary read_summary(const std::filesystem::path& case_dir) {
     }
     std::ostringstream text;
     text << in.rdbuf();
-    return parse_summary(text.str());
+    Summary s = parse_summary(text.str());
+    if (s.complete)
+        for (const auto& [key, value] : s.values)
+            if (value == "null" && std::find(may_be_empty.begin(), may_be_empty.end(), key) == may_be_empty.end()) {
+                s.complete = false;
+                s.problem = "its summary.json has no finite value for '" + key + "'";
+                break;
+            }
+    return s;
 }
 
 }  // namespace crackle::sweep

@@ -107,6 +107,7 @@ inline std::string status_json(const Report& rep) {
     j["skipped"] = rep.skipped;
     j["failed"] = rep.failed;
     j["complete"] = rep.ok();
+    if (!rep.interrupted.empty()) j["interrupted"] = rep.interrupted;
     j["ranks"] = rep.ranks;
     j["workers_per_rank"] = rep.workers;
     j["wall_s"] = rep.wall_s;
