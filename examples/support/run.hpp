@@ -3,8 +3,9 @@
 //   0  the run reached its target (its summary.json says "complete": true)
 //   1  refused or stopped by an error (bad input, unreadable file, ...), with the message
 //   2  the run ended without reaching its target, with the reason
-//   CLI11's own codes for command-line errors (--help exits 0).
+//   a command line CLI11 refuses is bad input too: 1 (--help exits 0).
 #include "checkpoint.hpp"
+#include "cli.hpp"
 #include "png.hpp"
 
 #include "crackle/engine/thread_governor.hpp"
@@ -18,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <thread>
@@ -38,6 +40,16 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A file system failure in words, with the paths it concerns ("cannot use 'out/x' (and
+// 'out/x.previous'): Permission denied; check the folder given"), instead of the library's raw
+// "filesystem error: cannot rename: ..." text.
+inline std::string describe(const std::filesystem::filesystem_error& e) {
+    std::string paths = fmt::format("'{}'", e.path1().string());
+    if (!e.path2().empty()) paths += fmt::format(" (and '{}')", e.path2().string());
+    return fmt::format("cannot use {}: {}; check the folder or file given (--out, --parameters, --packing, --resume)",
+                       paths, e.code().message());
+}
+
 // Parses the command line into `app`'s options, then calls run(). Prints errors as
 // "<program>: error: ..." or "<program>: failed: ..." on stderr.
 template <class Fn>
@@ -51,9 +63,10 @@ int run_main(int argc, char** argv, CLI::App& app, Fn&& run) {
         const auto args = arguments_to_parse(argc, argv, app);  // --resume DIR: the run's own options
         std::vector<const char*> v;
         for (const auto& a : args) v.push_back(a.c_str());
+        check_numbers_strictly(app);
         app.parse(static_cast<int>(v.size()), v.data());
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return command_line_exit(app, e);
     } catch (const std::exception& e) {
         fmt::print(stderr, "{}: error: {}\n", name, e.what());
         return 1;
@@ -65,6 +78,9 @@ int run_main(int argc, char** argv, CLI::App& app, Fn&& run) {
     } catch (const RunFailed& e) {
         fmt::print(stderr, "{}: failed: {}\n", name, e.what());
         return 2;
+    } catch (const std::filesystem::filesystem_error& e) {
+        fmt::print(stderr, "{}: error: {}\n", name, describe(e));
+        return 1;
     } catch (const std::exception& e) {
         fmt::print(stderr, "{}: error: {}\n", name, e.what());
         return 1;

@@ -1,11 +1,16 @@
 #pragma once
 // Streaming CSV time series (stress-strain curves, energies): one row per sample, flushed at
-// once, so a long run that dies still leaves every row it computed on disk.
+// once, so a long run that dies still leaves every row it computed on disk. No NaN or infinity
+// reaches a table unnoticed: a non-finite value is refused (InvalidArgument naming the file,
+// column and row) unless its column was declared as one that may be empty, where it is written
+// as an empty field.
 #include "crackle/core/error.hpp"
 #include "crackle/io/file.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <concepts>
 #include <filesystem>
 #include <iterator>
@@ -37,9 +42,16 @@ concept CsvNumber = std::is_arithmetic_v<T> && !std::same_as<T, bool> && !std::s
 class CsvWriter {
 public:
     // Creates (truncates) the file and writes the header line. Throws std::runtime_error
-    // naming the path if it cannot be opened, InvalidArgument for no or duplicate columns.
-    CsvWriter(std::filesystem::path path, std::vector<std::string> columns)
-        : path_(std::move(path)), columns_(std::move(columns)) {
+    // naming the path if it cannot be opened, InvalidArgument for no or duplicate columns and
+    // for a name in `may_be_empty` that is not a column.
+    CsvWriter(std::filesystem::path path, std::vector<std::string> columns, const std::vector<std::string>& may_be_empty = {})
+        : path_(std::move(path)), columns_(std::move(columns)), may_be_empty_(columns_.size(), false) {
+        for (const auto& name : may_be_empty) {
+            const auto it = std::find(columns_.begin(), columns_.end(), name);
+            if (it == columns_.end())
+                throw InvalidArgument(fmt::format("CsvWriter '{}': '{}' may be empty, but is no column", path_.string(), name));
+            may_be_empty_[static_cast<std::size_t>(it - columns_.begin())] = true;
+        }
         if (columns_.empty())
             throw InvalidArgument(fmt::format("CsvWriter '{}': needs at least one column", path_.string()));
         std::set<std::string_view> seen;
@@ -62,7 +74,7 @@ public:
         line_.clear();
         for (std::size_t i = 0; i < values.size(); ++i) {
             if (i) line_.push_back(',');
-            fmt::format_to(std::back_inserter(line_), "{}", values[i]);
+            put(i, values[i]);
         }
         emit();
     }
@@ -73,13 +85,12 @@ public:
     void row(T... values) {
         check_width(sizeof...(T));
         line_.clear();
-        bool first = true;
-        auto put = [&](auto v) {
-            if (!first) line_.push_back(',');
-            first = false;
-            fmt::format_to(std::back_inserter(line_), "{}", v);
+        std::size_t i = 0;
+        auto put_next = [&](auto v) {
+            if (i) line_.push_back(',');
+            put(i++, v);
         };
-        (put(values), ...);
+        (put_next(values), ...);
         emit();
     }
 
@@ -88,6 +99,17 @@ public:
     std::size_t rows_written() const { return rows_; }
 
 private:
+    template <CsvNumber T>
+    void put(std::size_t column, T v) {
+        if constexpr (std::is_floating_point_v<T>) {
+            if (!std::isfinite(v)) {
+                if (may_be_empty_[column]) return;
+                throw InvalidArgument(fmt::format("CsvWriter '{}': column '{}' of row {} is {}, and the column may not be "
+                                                  "empty", path_.string(), columns_[column], rows_ + 1, v));
+            }
+        }
+        fmt::format_to(std::back_inserter(line_), "{}", v);
+    }
     void check_width(std::size_t n) const {
         if (n != columns_.size())
             throw InvalidArgument(fmt::format("CsvWriter '{}': row has {} values but the header has {} columns",
@@ -104,6 +126,7 @@ private:
 
     std::filesystem::path path_;
     std::vector<std::string> columns_;
+    std::vector<bool> may_be_empty_;
     FilePtr file_;
     fmt::memory_buffer line_;
     std::size_t rows_ = 0;  // data rows, not counting the header

@@ -86,6 +86,18 @@ public:
     }
     std::size_t size() const { return entries_.size(); }
     const std::vector<std::string>& nonfinite_keys() const { return nonfinite_; }
+    // Keys whose value may be null (not measured in every run); any other non-finite value makes
+    // a summary that RunFolder::finish refuses to call complete.
+    JsonSummary& may_be_empty(std::string_view key) {
+        empty_ok_.emplace_back(key);
+        return *this;
+    }
+    std::vector<std::string> undeclared_nonfinite_keys() const {
+        std::vector<std::string> out;
+        for (const auto& k : nonfinite_)
+            if (std::find(empty_ok_.begin(), empty_ok_.end(), k) == empty_ok_.end()) out.push_back(k);
+        return out;
+    }
 
     std::string str() const {
         std::string out = "{";
@@ -100,6 +112,7 @@ public:
 private:
     std::vector<std::pair<std::string, std::string>> entries_;  // key, encoded value
     std::vector<std::string> nonfinite_;
+    std::vector<std::string> empty_ok_;
 };
 
 namespace detail {

@@ -166,6 +166,11 @@ inline io::JsonSummary summary_json(const CalibrationResult& r) {
         .set("warnings", r.warnings.size())
         .set("wall_s", r.wall_seconds);
     add_sample_spread(j, r.per_sample);
+    // Not measured by every calibration: no strength without a strength target (the fibre's),
+    // no G target for every material.
+    for (const char* k : {"strength_Pa", "strength_error", "bond_strength_Pa", "cohesion_Pa", "strength_line_slope",
+                          "strength_line_intercept_Pa", "G_error", "G_probe_error"})
+        j.may_be_empty(k);
     return j;
 }
 inline void write_summary(const CalibrationResult& r, const std::filesystem::path& path) { summary_json(r).write(path); }
