@@ -19,6 +19,7 @@
 #include "run.hpp"
 
 #include "crackle/damage.hpp"
+#include "crackle/experiment/converged_settings.hpp"
 #include "crackle/experiment/transverse_test.hpp"
 #include "crackle/io/csv.hpp"
 #include "crackle/io/progress.hpp"
@@ -58,7 +59,8 @@ inline void add_transverse_options(CLI::App& app, TransverseCli& o) {
     app.add_option("--dt-factor", t.dt_factor, "time step / critical (density scaling above 0.8); default: the test's "
                    "converged one, 0.8 compression (true masses), 1 shear")
         ->check(number_in(1e-3, 10.0));
-    app.add_option("--damping", t.damping, "local damping alpha")->check(number_in(0.0, 1.0))->capture_default_str();
+    // At alpha = 1 local damping cancels the whole force and the step diverges: 0.95 at most.
+    app.add_option("--damping", t.damping, "local damping alpha, in [0, 0.95]")->check(number_in(0.0, 0.95))->capture_default_str();
     app.add_flag("--hold", t.hold.enabled, "stop the boundary at each broken pair until the RVE is calm (experiment/damage_hold.hpp)");
     app.add_option("--calm-transits", t.hold.calm_transits, "with --hold: wave transits without a break before moving on")
         ->check(number_in(1e-3, 100.0))->capture_default_str();
@@ -96,7 +98,7 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     spec.packing.porosity = o.porosity;
     spec.packing.threads = spec.bonding.threads = o.common.threads;
     apply_materials(o.materials, spec);  // before the run folder: a bad --parameters leaves no folder behind
-    auto run = open_run_folder(o.common.out, app.get_name(), o.checkpoint);
+    auto run = open_run_folder(o.common.out, app.get_name(), o.checkpoint, {{"--parameters", o.materials.dir()}});
     keep_resolved_defaults(app, {{"--strain-per-transit", t.loading_rate()}, {"--dt-factor", t.time_step_factor()}});
     t.checkpoint = checkpoint_options(o.checkpoint, run);
     if (!o.checkpoint.resume.empty() && !std::filesystem::exists(experiment::start_checkpoint(t.checkpoint.resume_from))) {
@@ -109,6 +111,8 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     rve.model.set_threads(o.common.threads);
 
     t.max_strain = o.max_strain;
+    const auto unchecked = experiment::outside_converged_settings(t);
+    for (const auto& line : unchecked) fmt::print(stderr, "note: {}\n", line);
     t.csv = run.file("curve.csv");
     t.label = app.get_name();
     const double last = o.max_strain > 0 ? o.max_strain : comp ? 0.05 : 0.08;
@@ -190,10 +194,12 @@ inline void run_transverse(const CLI::App& app, TransverseCli& o) {
     js.set("held_steps", r.hold.held_steps).set("forced_resumes", r.hold.forced_resumes);
     js.set("damping", t.damping).set("max_mass_factor", r.max_mass_factor).set("quasi_static", r.quasi_static);
     js.set("release_events", r.release_events).set("size_um", o.size_um).set("vf", o.vf).set("seed", o.common.seed);
-    js.set("porosity", o.porosity).set("wall_s", r.wall_seconds);
+    js.set("porosity", o.porosity).set("wall_s", r.wall_seconds).set("converged_settings", unchecked.empty());
     set_thread_summary(js, o.common.threads);
     js.set("resumed_from_step", r.resumed_from_step);
     set_materials_summary(js, spec, rve);
+    // No crack band, or no switch of the rate (a constant rate), in every run.
+    js.may_be_empty("crack_angle_deg").may_be_empty("crack_angle_end_deg").may_be_empty("rate_switch_strain");
     std::vector<std::string> problems;
     if (!r.target_reached) problems.push_back(fmt::format("stopped at the step limit after {} steps", r.steps));
     else if (!r.failed)

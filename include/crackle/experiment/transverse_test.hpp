@@ -49,6 +49,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -95,7 +96,10 @@ struct TransverseTest {
     double release_per_transit = 1e-4;          // packing walls back away at this rate (same c)
     double relax_ratio = 1e-3;                  // after the walls are removed
     long relax_max_steps = 20000;
-    std::int64_t records = 600;                 // records up to max_strain
+    // Records up to the default max_strain (0.05 compression, 0.08 shear): a fixed strain step
+    // between records, so another max_strain gives a longer or shorter curve at the same
+    // resolution, not a coarser one (E and nu are fitted to the records).
+    std::int64_t records = 600;
     double step_limit = 5e8;
     double band_width = 0.0;                    // m, of the crack band; 0: two mean radii
     std::filesystem::path csv{};                // the record table as it is written
@@ -171,7 +175,8 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     const auto t0 = std::chrono::steady_clock::now();
     const bool comp = opt.kind == TransverseKind::compression;
     const std::string label = opt.label.empty() ? std::string(to_string(opt.kind)) : opt.label;
-    const double max_strain = opt.max_strain > 0.0 ? opt.max_strain : comp ? 0.05 : 0.08;
+    const double default_max_strain = comp ? 0.05 : 0.08;
+    const double max_strain = opt.max_strain > 0.0 ? opt.max_strain : default_max_strain;
     TransverseResult r;
     r.kind = opt.kind;
     const auto& p = model.particles();
@@ -271,7 +276,8 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     if (opt.on_start) opt.on_start(model);
     protocol::LoadTestOptions lo;
     lo.label = label;
-    lo.records_per_stage = opt.records;
+    lo.records_per_stage = std::max<std::int64_t>(
+        10, std::llround(static_cast<double>(opt.records) * max_strain / default_max_strain));
     lo.step_limit = opt.step_limit;
     lo.csv = opt.csv;
     // Progress shows the boundary's stress, not the stop rule's (zero before arm_strain).
