@@ -35,9 +35,13 @@ int main(int argc, char** argv) {
     std::string check_file;
     app.add_option("--material", material, "matrix or fibre")->check(CLI::IsMember({"matrix", "fibre"}))->capture_default_str();
     app.add_option("--size-um", size_um, "side of the square sample (um); the paper's is 63")->check(number_in(4.0, 500.0))->capture_default_str();
-    app.add_option("--target-E", target_E, "target plane-strain E (Pa); default the paper's (Eqs 22-23)")->check(positive());
+    // Moduli and strengths of solids, 1 MPa to 10 TPa: past them the step and the step count
+    // overflow before anything can be said about the target.
+    app.add_option("--target-E", target_E, "target plane-strain E (Pa), in [1e6, 1e13]; default the paper's (Eqs 22-23)")
+        ->check(number_in(1e6, 1e13));
     app.add_option("--target-nu", target_nu, "target plane-strain nu; default the paper's")->check(number_in(0.001, 0.99));
-    app.add_option("--target-strength", target_strength, "target compressive strength (Pa), matrix; default 120e6")->check(positive());
+    app.add_option("--target-strength", target_strength, "target compressive strength (Pa), matrix, in [1e3, 1e11]; default 120e6")
+        ->check(number_in(1e3, 1e11));
     app.add_flag("--consistent-targets", consistent, "use E' = E/(1-nu^2), nu' = nu/(1-nu) of Table 1 instead (README 2)");
     app.add_flag("--no-strength", no_strength, "skip the strength calibration");
     app.add_flag("--no-comparison", no_comparison, "skip the direct shear and platen tests of the calibrated parameters "
@@ -60,7 +64,9 @@ int main(int argc, char** argv) {
                                    "parameters.json, and RVEs built from it are bonded alike (the shipped data/parameters: "
                                    "0.05, scripts/calibrate-all.sh). With --check-parameters: the file's "
                                    "/bond_gap_ratio where it has one")->check(number_in(0.0, 1.0))->capture_default_str();
-    app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing's walls before bonding; 0: as packed")->check(number_in(0.0))->capture_default_str();
+    app.add_option("--sigma0", sigma0, "isotropic stress (Pa) installed on the packing's walls before bonding, at most "
+                                       "1e8 (a stress the bonds could not hold); 0: as packed")
+        ->check(number_in(0.0, examples::max_installed_stress))->capture_default_str();
     app.add_option("--probe-strain", probe_strain, "amplitude of the homogeneous strain probes that measure E and nu")->check(number_in(1e-7, 1e-2))->capture_default_str();
     app.add_option("--probe-relax", probe_relax, "unbalanced-force ratio each probe's interior is relaxed to")
         ->check(number_in(1e-12, 1e-3))->capture_default_str();
@@ -116,7 +122,7 @@ int main(int argc, char** argv) {
         o.probe.relax_ratio = probe_relax;
         o.probe_dt_factor = dt_factor;
         if (!c.quiet) o.log = [](std::string_view line) { fmt::print(stderr, "[calibrate] {}\n", line); };
-        io::RunFolder run(c.out, app.get_name());  // stale runs/*.csv and parameters.json move aside with it
+        io::RunFolder run(c.out, app.get_name(), {{"--check-parameters", check_file}});  // stale runs/*.csv and parameters.json move aside with it
         o.run_dir = run.file("runs");
         const double density = matrix ? materials::matrix_density : materials::fibre_density;  // one value each (materials/paper.hpp)
 

@@ -36,10 +36,12 @@ int main(int argc, char** argv) {
     double dt_fraction = 0.5, margin = 0.2;
     app.add_option("--nx", nx, "discs per row")->check(CLI::Range(4, 2000))->capture_default_str();
     app.add_option("--ny", ny, "rows")->check(CLI::Range(4, 2000))->capture_default_str();
-    app.add_option("--radius", radius, "disc radius (m)")->check(positive())->capture_default_str();
-    app.add_option("--kn", kn, "bond normal stiffness k̄n·A (N/m)")->check(positive())->capture_default_str();
-    app.add_option("--ks", ks, "bond shear stiffness k̄s·A (N/m)")->check(positive())->capture_default_str();
-    app.add_option("--density", density, "disc density (kg/m^3)")->check(positive())->capture_default_str();
+    // Ranges of real grains and solids: beyond them the critical step leaves double's range and
+    // the step estimate blames --velocity for what the option itself did.
+    app.add_option("--radius", radius, "disc radius (m), in [1e-9, 1]")->check(number_in(1e-9, 1.0))->capture_default_str();
+    app.add_option("--kn", kn, "bond normal stiffness k̄n·A (N/m), in [1e-3, 1e15]")->check(number_in(1e-3, 1e15))->capture_default_str();
+    app.add_option("--ks", ks, "bond shear stiffness k̄s·A (N/m), in [1e-3, 1e15]")->check(number_in(1e-3, 1e15))->capture_default_str();
+    app.add_option("--density", density, "disc density (kg/m^3), in [1, 1e5]")->check(number_in(1.0, 1e5))->capture_default_str();
     app.add_option("--velocity", velocity, "speed of each platen (m/s); the paper uses 5e-3")
         ->check(positive())->capture_default_str();
     app.add_option("--strain", strain, "target platen strain")->check(number_in(0.0, 0.5, true))->capture_default_str();
@@ -74,7 +76,9 @@ int main(int argc, char** argv) {
         protocol::UniaxialCompression test(model, opt);
         model.use_critical_fraction(dt_fraction);  // after the platens exist: they add stiffness
         examples::checked_step_estimate(strain * test.initial_gap() / (2.0 * velocity * model.dt()), 100.0,
-                                        fmt::format("--velocity {:g} with --strain {:g}", velocity, strain),
+                                        fmt::format("--velocity {:g} with --strain {:g} (dt {:.3g} s from --radius {:g}, "
+                                                    "--density {:g}, --kn {:g})", velocity, strain, model.dt(), radius,
+                                                    density, kn),
                                         "change --velocity or --strain");
         auto run = examples::open_run_folder(c.out, app.get_name(), ck);  // before the CSV streams into it
         test.set_checkpoint(examples::checkpoint_options(ck, run));

@@ -77,6 +77,13 @@ TEST_CASE("parameters.json: the bonding rule reads back; none before the key; a 
     }
 }
 
+TEST_CASE("parameters.json: a key calibrate does not write is refused with its path (a misspelling)") {
+    std::string s = parameters_text();
+    s.replace(s.find("\"friction\""), 10, "\"fricton\"");
+    CHECK(contains(error_of(s), "p.json: /fricton: unknown key"));
+    CHECK(contains(error_of(R"({"alpha": 2.5, "colour": "blue"})"), "p.json: /colour: unknown key"));
+}
+
 TEST_CASE("parameters.json: every bad input names the key path and the value") {
     const std::string ok = R"("alpha": 2.5, "contact_modulus_Pa": 3e9, "bond_effective_modulus_Pa": 3e9,
         "bond_stiffness_ratio": 2.5, "friction": 0.5, "density_kg_m3": 1200)";

@@ -33,8 +33,9 @@ inline void add_materials_options(CLI::App& app, MaterialsOptions& o) {
                                                  "data/parameters/gap0.01 is the set bonded at 0.01 r. The RVE is "
                                                  "bonded by the files' gap")
         ->check(CLI::ExistingDirectory);
-    app.add_option("--sigma0", o.sigma0, "isotropic stress (Pa) installed on the packing walls before bonding; 0: as packed")
-        ->check(number_in(0.0))->capture_default_str();
+    app.add_option("--sigma0", o.sigma0, "isotropic stress (Pa) installed on the packing walls before bonding, at "
+                                         "most 1e8 (a stress the bonds could not hold); 0: as packed")
+        ->check(number_in(0.0, max_installed_stress))->capture_default_str();
     app.add_flag("--spatial-order", o.spatial_order, "number the RVE's particles along a space-filling curve: faster "
                                                      "steps, the same discs in another summation order (off: as every "
                                                      "RVE result on record)");

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -88,6 +89,17 @@ inline BondedMaterial parse_parameters_json(std::string_view text, std::string_v
     const auto j = detail::parse_json_unique(text, source);
     if (!j.is_object()) throw ParametersFileError(fmt::format("{}: must be a JSON object, got {}", source, j.type_name()));
     const detail::ParameterReader in{j, source};
+    // Every key calibrate writes (protocol::write_parameters); any other is a typo ("fricton")
+    // whose value would otherwise be ignored for the default.
+    static constexpr std::string_view known[] = {
+        "alpha", "contact_modulus_Pa", "particle_kn_N_m", "particle_ks_N_m", "bond_effective_modulus_Pa",
+        "bond_stiffness_ratio", "bond_radius_multiplier", "bond_tensile_strength_Pa", "bond_shear_strength_Pa",
+        "friction", "density_kg_m3", "E_Pa", "nu", "G_Pa", "G_probe_Pa", "strength_Pa", "bond_gap_ratio", "samples"};
+    for (const auto& [key, value] : j.items())
+        if (std::find(std::begin(known), std::end(known), key) == std::end(known))
+            in.fail(key, "unknown key (a misspelling?); the keys are those calibrate writes: alpha, "
+                         "contact_modulus_Pa, bond_effective_modulus_Pa, bond_stiffness_ratio, friction, "
+                         "density_kg_m3, bond_tensile_strength_Pa, bond_shear_strength_Pa, ...");
     BondedMaterial m = defaults;
     m.contact_stiffness_ratio = in.number("alpha", 0.0, 1e6);
     m.contact_modulus = in.number("contact_modulus_Pa", 0.0, 1e15);
