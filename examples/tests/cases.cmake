@@ -6,9 +6,10 @@ set(CRACKLE_ROWS ${CMAKE_BINARY_DIR}/reliability_rows)
 set(CRACKLE_WORK ${CMAKE_BINARY_DIR}/example_tests)
 
 # crackle_example_test(<name> <target> EXIT <code|nonzero> EXPECT <texts>... ARGS <args>...
-#                      [SETUP <kind>] [SUMMARY <keys>...] [FILES <paths>...] [NO_ROW] [TIMEOUT <s>])
+#                      [SETUP <kind>] [SUMMARY <keys>...] [FILES <paths>...] [MUST_EXIST <paths>...] [NO_ROW]
+#                      [TIMEOUT <s>])
 function(crackle_example_test name target)
-  cmake_parse_arguments(T "NO_ROW" "EXIT;SETUP;TIMEOUT" "EXPECT;ARGS;SUMMARY;FILES" ${ARGN})
+  cmake_parse_arguments(T "NO_ROW" "EXIT;SETUP;TIMEOUT" "EXPECT;ARGS;SUMMARY;FILES;MUST_EXIST" ${ARGN})
   set(row ${CRACKLE_ROWS}/${name}.row)
   if(T_NO_ROW)
     set(row "")
@@ -16,7 +17,7 @@ function(crackle_example_test name target)
   add_test(NAME example_${name}
            COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${target}> "-DARGS=${T_ARGS}" -DEXPECT_RC=${T_EXIT}
                    "-DEXPECT=${T_EXPECT}" -DSRC=${CMAKE_SOURCE_DIR} -DWORK=${CRACKLE_WORK}/${name} -DROW=${row} -DSETUP=${T_SETUP}
-                   "-DCHECK_SUMMARY=${T_SUMMARY}" "-DCHECK_FILES=${T_FILES}" -DTIMEOUT=${T_TIMEOUT} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_example.cmake)
+                   "-DCHECK_SUMMARY=${T_SUMMARY}" "-DCHECK_FILES=${T_FILES}" "-DMUST_EXIST=${T_MUST_EXIST}" -DTIMEOUT=${T_TIMEOUT} -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_example.cmake)
   set(labels examples)
   if(row)
     list(APPEND labels bad_input)
@@ -36,13 +37,13 @@ crackle_example_test(lattice_velocity_16 lattice_compression EXIT 1 EXPECT "--ve
                      ARGS --velocity 16 --out %WORK%/out)
 crackle_example_test(lattice_velocity_1e-12 lattice_compression EXIT 1 EXPECT "--velocity 1e-12" "over the limit"
                      ARGS --velocity 1e-12 --out %WORK%/out)
-crackle_example_test(lattice_velocity_nan lattice_compression EXIT nonzero EXPECT "--velocity" "nan"
+crackle_example_test(lattice_velocity_nan lattice_compression EXIT 1 EXPECT "--velocity" "nan"
                      ARGS --velocity nan --out %WORK%/out)
-crackle_example_test(lattice_nx_negative lattice_compression EXIT nonzero EXPECT "--nx" "-3"
+crackle_example_test(lattice_nx_negative lattice_compression EXIT 1 EXPECT "--nx" "-3"
                      ARGS --nx -3 --out %WORK%/out)
-crackle_example_test(lattice_threads_zero lattice_compression EXIT nonzero EXPECT "--threads" "0"
+crackle_example_test(lattice_threads_zero lattice_compression EXIT 1 EXPECT "--threads" "0"
                      ARGS --threads 0 --out %WORK%/out)
-crackle_example_test(lattice_unknown_option lattice_compression EXIT nonzero EXPECT "--bogus"
+crackle_example_test(lattice_unknown_option lattice_compression EXIT 1 EXPECT "--bogus"
                      ARGS --bogus 1 --out %WORK%/out)
 crackle_example_test(lattice_too_fast lattice_compression EXIT 2 EXPECT "loaded too fast" "--velocity 0.05"
                      ARGS --nx 8 --ny 12 --velocity 5e-2 --quiet --out %WORK%/out)
@@ -56,31 +57,31 @@ crackle_example_test(custom_no_break custom_bond_law EXIT 2 EXPECT "did not brea
                      ARGS --max-strain 2e-3 --out %WORK%/out)
 # NaN and infinity: CLI11's own validators let them through.
 foreach(opt IN ITEMS target-E target-nu target-strength elastic-rate strength-rate expected-strength-ratio gap-ratio)
-  crackle_example_test(calibrate_${opt}_nan calibrate EXIT nonzero EXPECT "--${opt}" "nan"
+  crackle_example_test(calibrate_${opt}_nan calibrate EXIT 1 EXPECT "--${opt}" "nan"
                        ARGS --${opt} nan --out %WORK%/out)
 endforeach()
-crackle_example_test(calibrate_target-E_inf calibrate EXIT nonzero EXPECT "--target-E" "inf"
+crackle_example_test(calibrate_target-E_inf calibrate EXIT 1 EXPECT "--target-E" "inf"
                      ARGS --target-E inf --out %WORK%/out)
-crackle_example_test(calibrate_gap-ratio_2 calibrate EXIT nonzero EXPECT "--gap-ratio" "2"
+crackle_example_test(calibrate_gap-ratio_2 calibrate EXIT 1 EXPECT "--gap-ratio" "2"
                      ARGS --gap-ratio 2 --out %WORK%/out)
 # Parameters probed on another bonding than they were calibrated on: refused, naming both gaps.
-crackle_example_test(calibrate_check_gap_mismatch calibrate EXIT nonzero EXPECT "--gap-ratio 0.01" "0.05" "bond_gap_ratio"
+crackle_example_test(calibrate_check_gap_mismatch calibrate EXIT 1 EXPECT "--gap-ratio 0.01" "0.05" "bond_gap_ratio"
                      ARGS --material fibre --size-um 10 --gap-ratio 0.01
                           --check-parameters ${CMAKE_SOURCE_DIR}/data/parameters/fibre.json --out %WORK%/out)
-crackle_example_test(calibrate_rate_negative calibrate EXIT nonzero EXPECT "--strength-rate" "-1"
+crackle_example_test(calibrate_rate_negative calibrate EXIT 1 EXPECT "--strength-rate" "-1"
                      ARGS --strength-rate -1 --out %WORK%/out)
 # A sample too small to calibrate: exits 2 with the numbers, not 0 with a bond strength of 1e17 MPa.
 crackle_example_test(calibrate_too_small calibrate EXIT 2 EXPECT "failed: calibration" "tolerance"
                      ARGS --size-um 4 --seed 2 --threads 1 --out %WORK%/out)
-crackle_example_test(make_rve_size_1e4 make_rve EXIT nonzero EXPECT "--size-um" "1e4"
+crackle_example_test(make_rve_size_1e4 make_rve EXIT 1 EXPECT "--size-um" "1e4"
                      ARGS --size-um 1e4 --out %WORK%/out)
-crackle_example_test(make_rve_porosity_nan make_rve EXIT nonzero EXPECT "--porosity" "nan"
+crackle_example_test(make_rve_porosity_nan make_rve EXIT 1 EXPECT "--porosity" "nan"
                      ARGS --porosity nan --out %WORK%/out)
-crackle_example_test(make_rve_porosity_0.5 make_rve EXIT nonzero EXPECT "--porosity" "0.5"
+crackle_example_test(make_rve_porosity_0.5 make_rve EXIT 1 EXPECT "--porosity" "0.5"
                      ARGS --porosity 0.5 --out %WORK%/out)
-crackle_example_test(make_specimen_size_1e4 make_specimen EXIT nonzero EXPECT "--size-um" "1e4"
+crackle_example_test(make_specimen_size_1e4 make_specimen EXIT 1 EXPECT "--size-um" "1e4"
                      ARGS --size-um 1e4 --out %WORK%/out)
-crackle_example_test(make_specimen_seed_negative make_specimen EXIT nonzero EXPECT "--seed" "-1"
+crackle_example_test(make_specimen_seed_negative make_specimen EXIT 1 EXPECT "--seed" "-1"
                      ARGS --seed -1 --out %WORK%/out)
 # Folders: another run's unfinished output is refused; a user's own folder is never moved aside.
 crackle_example_test(make_rve_unfinished_packing make_rve EXIT 1 EXPECT "not a finished run" "RUNNING"
@@ -89,30 +90,95 @@ crackle_example_test(make_specimen_user_folder make_specimen EXIT 1 EXPECT "not 
                      SETUP user_folder ARGS --size-um 10 --out %WORK%/user)
 
 # RVE tests to failure: bad rates, sizes and strains refused; a run stopped short of failure exits 2.
-crackle_example_test(compression_rate_nan transverse_compression EXIT nonzero EXPECT "--strain-per-transit" "nan"
+crackle_example_test(compression_rate_nan transverse_compression EXIT 1 EXPECT "--strain-per-transit" "nan"
                      ARGS --strain-per-transit nan --out %WORK%/out)
-crackle_example_test(compression_size_5 transverse_compression EXIT nonzero EXPECT "--size-um" "5"
+crackle_example_test(compression_size_5 transverse_compression EXIT 1 EXPECT "--size-um" "5"
                      ARGS --size-um 5 --out %WORK%/out)
-crackle_example_test(compression_maps_negative transverse_compression EXIT nonzero EXPECT "--maps-at" "-0.01"
+crackle_example_test(compression_maps_negative transverse_compression EXIT 1 EXPECT "--maps-at" "-0.01"
                      ARGS --maps-at -0.01 --out %WORK%/out)
-crackle_example_test(compression_thread_use_bad transverse_compression EXIT nonzero EXPECT "--thread-use" "sometimes"
+crackle_example_test(compression_thread_use_bad transverse_compression EXIT 1 EXPECT "--thread-use" "sometimes"
                      ARGS --thread-use sometimes --out %WORK%/out)
-crackle_example_test(shear_dt_factor_zero transverse_shear EXIT nonzero EXPECT "--dt-factor" "0"
+crackle_example_test(shear_dt_factor_zero transverse_shear EXIT 1 EXPECT "--dt-factor" "0"
                      ARGS --dt-factor 0 --out %WORK%/out)
-crackle_example_test(shear_fast_inf transverse_shear EXIT nonzero EXPECT "--fast-per-transit" "inf"
+crackle_example_test(shear_fast_inf transverse_shear EXIT 1 EXPECT "--fast-per-transit" "inf"
                      ARGS --fast-per-transit inf --out %WORK%/out)
 crackle_example_test(compression_not_failed transverse_compression EXIT 2 EXPECT "final failure" "--max-strain"
                      ARGS --size-um 15 --vf 0.4 --strain-per-transit 2e-4 --max-strain 0.004 --threads 1 --quiet
                           --out %WORK%/out)
 # RVE materials (examples/support/materials.hpp): bad sigma_0 and parameter folders refused by name.
-crackle_example_test(compression_sigma0_nan transverse_compression EXIT nonzero EXPECT "--sigma0" "nan"
+crackle_example_test(compression_sigma0_nan transverse_compression EXIT 1 EXPECT "--sigma0" "nan"
                      ARGS --sigma0 nan --out %WORK%/out)
-crackle_example_test(shear_sigma0_negative transverse_shear EXIT nonzero EXPECT "--sigma0" "-1"
+crackle_example_test(shear_sigma0_negative transverse_shear EXIT 1 EXPECT "--sigma0" "-1"
                      ARGS --sigma0 -1 --out %WORK%/out)
-crackle_example_test(compression_parameters_missing transverse_compression EXIT nonzero EXPECT "--parameters" "%WORK%/none"
+crackle_example_test(compression_parameters_missing transverse_compression EXIT 1 EXPECT "--parameters" "%WORK%/none"
                      ARGS --parameters %WORK%/none --out %WORK%/out)
 crackle_example_test(shear_parameters_unfinished transverse_shear EXIT 1 EXPECT "not a finished run" "%WORK%/unfinished"
                      SETUP unfinished_run ARGS --parameters %WORK%/unfinished --out %WORK%/out)
+
+# One run per folder: a second run or a --resume into a live folder is refused naming its pid,
+# and the live run's folder stays its own (examples/tests/one_run_per_folder.cmake).
+add_test(NAME example_lattice_one_run_per_folder
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:lattice_compression> -DWORK=${CRACKLE_WORK}/one_run_per_folder
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/one_run_per_folder.cmake)
+set_tests_properties(example_lattice_one_run_per_folder PROPERTIES LABELS examples TIMEOUT 300)
+# An output folder that is or holds an input is refused before anything moves.
+crackle_example_test(compression_out_is_parameters transverse_compression EXIT 1
+                     EXPECT "--out %WORK%/params is the folder of --parameters" SETUP parameters_copy
+                     MUST_EXIST %WORK%/params/matrix.json ARGS --parameters %WORK%/params --out %WORK%/params)
+# Parameter files: a misspelt key, and a folder without the calibration run its summary names.
+crackle_example_test(compression_parameters_typo transverse_compression EXIT 1 EXPECT "/fricton: unknown key"
+                     SETUP parameters_typo ARGS --parameters %WORK%/params --out %WORK%/out)
+crackle_example_test(compression_parameters_no_run_summary transverse_compression EXIT 1
+                     EXPECT "/matrix_run names" "matrix.summary.json" SETUP parameters_no_run_summary
+                     ARGS --parameters %WORK%/params --out %WORK%/out)
+# A folder that cannot be made (its parent is a file): the paths and the reason, not a raw
+# "filesystem error:" text.
+crackle_example_test(lattice_out_under_a_file lattice_compression EXIT 1 EXPECT "cannot use '%WORK%/user/notes.txt/out'"
+                     "Not a directory" SETUP user_folder ARGS --nx 8 --ny 12 --velocity 2e-2 --out %WORK%/user/notes.txt/out)
+# Options that set the critical step are refused by name, not blamed on --velocity.
+foreach(opt IN ITEMS radius density kn)
+  crackle_example_test(lattice_${opt}_1e300 lattice_compression EXIT 1 EXPECT "--${opt}: value 1e300"
+                       ARGS --${opt} 1e300 --out %WORK%/out)
+endforeach()
+# Numbers in decimal only: CLI11 alone read 0x10 as 16 and 010 as 8.
+crackle_example_test(lattice_velocity_hex lattice_compression EXIT 1 EXPECT "--velocity: value 0x10"
+                     ARGS --velocity 0x10 --out %WORK%/out)
+crackle_example_test(lattice_nx_octal lattice_compression EXIT 1 EXPECT "--nx: value 010 is not a whole number"
+                     ARGS --nx 010 --out %WORK%/out)
+crackle_example_test(lattice_strain_trailing_text lattice_compression EXIT 1 EXPECT "--strain: value 0.01x"
+                     ARGS --strain 0.01x --out %WORK%/out)
+crackle_example_test(calibrate_target-E_1e300 calibrate EXIT 1 EXPECT "--target-E: value 1e300"
+                     ARGS --target-E 1e300 --out %WORK%/out)
+crackle_example_test(compression_damping_1 transverse_compression EXIT 1 EXPECT "--damping: value 1 "
+                     ARGS --damping 1 --out %WORK%/out)
+crackle_example_test(compression_sigma0_1e12 transverse_compression EXIT 1 EXPECT "--sigma0: value 1e12"
+                     ARGS --sigma0 1e12 --out %WORK%/out)
+# Failure criteria: strengths where a criterion is undefined are refused, naming why; never NaN cells.
+crackle_example_test(criteria_yc_below_yt criteria EXIT 1 EXPECT "--yc 1e+07 is not above --yt 5e+07"
+                     ARGS --yc 1e7 --yt 5e7)
+crackle_example_test(criteria_yc_equal_yt criteria EXIT 1 EXPECT "is not above --yt" ARGS --yc 5e7 --yt 5e7)
+crackle_example_test(criteria_no_envelope criteria EXIT 1 EXPECT "has no envelope at sigma22" ARGS --yc 6e7 --yt 5e7)
+crackle_example_test(criteria_yc_1e300 criteria EXIT 1 EXPECT "--yc: value 1e300" ARGS --yc 1e300)
+crackle_example_test(criteria_yt_1e-300 criteria EXIT 1 EXPECT "--yt: value 1e-300" ARGS --yt 1e-300)
+crackle_example_test(criteria_p_0.9 criteria EXIT 1 EXPECT "--p: value 0.9 " "[0, 0.8]" ARGS --p 0.9)
+crackle_example_test(criteria_p_1 criteria EXIT 1 EXPECT "--p: value 1 " "[0, 0.8]" ARGS --p 1)
+crackle_example_test(criteria_yc_hex criteria EXIT 1 EXPECT "--yc: value 0x10" ARGS --yc 0x10)
+crackle_example_test(criteria_phi_twice criteria EXIT 1 EXPECT "--phi-deg excludes --phi-from-p"
+                     ARGS --phi-deg 10 --phi-from-p)
+crackle_example_test(criteria_unknown_option criteria EXIT 1 EXPECT "--bogus" ARGS --bogus)
+crackle_example_test(criteria_help criteria EXIT 0 EXPECT "[0, 0.8]" NO_ROW ARGS --help)
+# Settings outside the convergence checks are said (and recorded: converged_settings false).
+crackle_example_test(compression_unchecked_settings transverse_compression EXIT 2
+                     EXPECT "note: --strain-per-transit 0.0002 is outside the convergence checks"
+                            "note: --dt-factor 2 is outside"
+                     ARGS --size-um 15 --vf 0.4 --strain-per-transit 2e-4 --dt-factor 2 --max-strain 0.004 --threads 1
+                          --quiet --out %WORK%/out)
+
+# The curve's resolution does not depend on --max-strain (examples/tests/record_step.cmake).
+add_test(NAME example_compression_record_step
+         COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:transverse_compression> -DWORK=${CRACKLE_WORK}/record_step
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/record_step.cmake)
+set_tests_properties(example_compression_record_step PROPERTIES LABELS examples TIMEOUT 200)
 
 # A good run: exit 0, the documented summary keys, complete: true, no marker left.
 crackle_example_test(lattice_small lattice_compression EXIT 0 EXPECT "wrote" NO_ROW
@@ -155,9 +221,9 @@ crackle_example_test(compression_resume_nothing transverse_compression EXIT 1 EX
                      ARGS --resume %WORK%/none)
 crackle_example_test(shear_resume_extra transverse_shear EXIT 1 EXPECT "--resume" "no other option"
                      ARGS --resume %WORK%/none --size-um 15)
-crackle_example_test(compression_checkpoint_negative transverse_compression EXIT nonzero EXPECT "--checkpoint-every" "-5"
+crackle_example_test(compression_checkpoint_negative transverse_compression EXIT 1 EXPECT "--checkpoint-every" "-5"
                      ARGS --checkpoint-every -5 --out %WORK%/out)
-crackle_example_test(shear_checkpoint_nan transverse_shear EXIT nonzero EXPECT "--checkpoint-every" "nan"
+crackle_example_test(shear_checkpoint_nan transverse_shear EXIT 1 EXPECT "--checkpoint-every" "nan"
                      ARGS --checkpoint-every nan --out %WORK%/out)
 
 # Small RVEs to final failure (15 um, V_f 0.4, a fast rate: seconds, not converged).
@@ -168,7 +234,7 @@ foreach(kind IN ITEMS compression shear)
   endif()
   crackle_example_test(transverse_${kind}_small transverse_${kind} EXIT 0 EXPECT "wrote" NO_ROW
                        SUMMARY strength_Pa strain_at_peak failure_strain ${modulus} crack_angle_deg debonds
-                               matrix_cracks fibre_breaks particles steps dt_s strain_per_transit wall_s
+                               matrix_cracks fibre_breaks particles steps dt_s strain_per_transit converged_settings wall_s
                                matrix_file fibre_file sigma0_Pa
                        ARGS --size-um 15 --vf 0.4 --strain-per-transit 2e-4 --frame-strain 0.01 --threads 1 --quiet
                             --out %WORK%/out)
@@ -177,16 +243,24 @@ endforeach()
 # The failure envelope: bad settings refused by name; a tiny two-stage sweep (15 um RVEs #1-#2,
 # C1-C3 then one path-A and one path-B point each) leaves every file and complete: true.
 if(TARGET biaxial_envelope)
-  crackle_example_test(envelope_rate_nan biaxial_envelope EXIT nonzero EXPECT "--rate" "nan"
+  crackle_example_test(envelope_rate_nan biaxial_envelope EXIT 1 EXPECT "--rate" "nan"
                        ARGS --rate nan --out %WORK%/out)
-  crackle_example_test(envelope_path_a_rate_negative biaxial_envelope EXIT nonzero EXPECT "--path-a-rate" "-1e-5"
+  crackle_example_test(envelope_path_a_rate_negative biaxial_envelope EXIT 1 EXPECT "--path-a-rate" "-1e-5"
                        ARGS --path-a-rate -1e-5 --out %WORK%/out)
-  crackle_example_test(envelope_size_1e4 biaxial_envelope EXIT nonzero EXPECT "--size-um" "1e4"
+  crackle_example_test(envelope_size_1e4 biaxial_envelope EXIT 1 EXPECT "--size-um" "1e4"
                        ARGS --size-um 1e4 --out %WORK%/out)
   crackle_example_test(envelope_quick_and_paper biaxial_envelope EXIT 1 EXPECT "--quick, --paper"
                        ARGS --quick --paper --out %WORK%/out)
-  crackle_example_test(envelope_sigma0_inf biaxial_envelope EXIT nonzero EXPECT "--sigma0" "inf"
+  crackle_example_test(envelope_sigma0_inf biaxial_envelope EXIT 1 EXPECT "--sigma0" "inf"
                        ARGS --sigma0 inf --out %WORK%/out)
+  crackle_example_test(envelope_out_is_parameters biaxial_envelope EXIT 1
+                       EXPECT "--out %WORK%/params is the folder of --parameters" SETUP parameters_copy
+                       MUST_EXIST %WORK%/params/matrix.json ARGS --tiny --parameters %WORK%/params --out %WORK%/params)
+  # SIGTERM to the sweep's own pid: passed on, last checkpoints, complete: false, exit 2, no orphan.
+  add_test(NAME example_envelope_sigterm
+           COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:biaxial_envelope> -DWORK=${CRACKLE_WORK}/envelope_sigterm
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep_signal.cmake)
+  set_tests_properties(example_envelope_sigterm PROPERTIES LABELS "examples;checkpoint" TIMEOUT 460)
   crackle_example_test(envelope_parameters_unfinished biaxial_envelope EXIT 1 EXPECT "not a finished run"
                        "%WORK%/unfinished" SETUP unfinished_run ARGS --parameters %WORK%/unfinished --out %WORK%/out)
   # A case run by hand (the sweep's hidden flag) parses as a case: the passive-wait re-exec keeps
@@ -214,7 +288,7 @@ if(TARGET biaxial_envelope)
   # Two RVEs (--seeds 2): each gets its own C1-C3 and its own points (test_envelope checks the
   # placement per seed); the criteria take the means.
   crackle_example_test(envelope_tiny biaxial_envelope EXIT 0 EXPECT "10 of 10 cases" NO_ROW TIMEOUT 400
-                       SUMMARY cases Yt_Pa Yc_Pa St_Pa wall_s matrix_file fibre_file sigma0_Pa
+                       SUMMARY cases Yt_Pa Yc_Pa St_Pa wall_s matrix_file fibre_file sigma0_Pa converged_settings
                        FILES envelope.csv criteria.csv envelope.svg debonds.svg matrix_cracks.svg table.csv
                              s1_C1/summary.json s1_C1/curve.csv s1_C1/damage.svg s1_A0.3/curve.csv s1_B0.3/damage.svg
                              s2_C3/summary.json s2_B0.3/summary.json
@@ -232,16 +306,21 @@ endif()
 # The RVE-size study (Fig 9): bad sizes, fractions and folders refused by name; one 25 um RVE
 # (20 um holds no fibre layout at V_f 0.6) through the sweep leaves every file and complete: true.
 if(TARGET rve_study)
-  crackle_example_test(rve_study_sizes_nan rve_study EXIT nonzero EXPECT "--sizes" "nan"
+  crackle_example_test(rve_study_sizes_nan rve_study EXIT 1 EXPECT "--sizes" "nan"
                        ARGS --sizes nan --out %WORK%/out)
-  crackle_example_test(rve_study_sizes_5 rve_study EXIT nonzero EXPECT "--sizes" "5"
+  crackle_example_test(rve_study_sizes_5 rve_study EXIT 1 EXPECT "--sizes" "5"
                        ARGS --sizes 30 5 --out %WORK%/out)
-  crackle_example_test(rve_study_vf_1 rve_study EXIT nonzero EXPECT "--vf" "1"
+  crackle_example_test(rve_study_vf_1 rve_study EXIT 1 EXPECT "--vf" "1"
                        ARGS --vf 1 --out %WORK%/out)
-  crackle_example_test(rve_study_seeds_0 rve_study EXIT nonzero EXPECT "--seeds" "0"
+  crackle_example_test(rve_study_seeds_0 rve_study EXIT 1 EXPECT "--seeds" "0"
                        ARGS --seeds 0 --out %WORK%/out)
-  crackle_example_test(rve_study_no_parameters rve_study EXIT nonzero EXPECT "--parameters" "%WORK%/none"
+  crackle_example_test(rve_study_no_parameters rve_study EXIT 1 EXPECT "--parameters" "%WORK%/none"
                        ARGS --parameters %WORK%/none --out %WORK%/out)
+  crackle_example_test(rve_study_seed_overflow rve_study EXIT 1 EXPECT "--seed 18446744073709551615 with --seeds 2"
+                       ARGS --seed 18446744073709551615 --seeds 2 --out %WORK%/out)
+  crackle_example_test(rve_study_out_holds_parameters rve_study EXIT 1 EXPECT "contains the folder of --parameters"
+                       SETUP parameters_copy MUST_EXIST %WORK%/params/matrix.json
+                       ARGS --sizes 25 --seeds 1 --parameters %WORK%/params --out %WORK%)
   crackle_example_test(rve_study_quick_and_paper rve_study EXIT 1 EXPECT "--quick and --paper"
                        ARGS --quick --paper --out %WORK%/out)
   crackle_example_test(rve_study_small rve_study EXIT 0 EXPECT "1 of 1 cases" "25 um (1 RVEs" NO_ROW TIMEOUT 200

@@ -4,6 +4,10 @@ cmake_minimum_required(VERSION 3.20)
 #   -DSRC=<source tree, shown relative in the row> -DWORK=<scratch folder, emptied first> -DROW=<file for this case's row in docs/reliability.md>
 #   -DSETUP=unfinished_run: WORK/unfinished is left as a killed run leaves it (RUNNING, packing.csv)
 #   -DSETUP=user_folder: WORK/user holds a file no run wrote
+#   -DSETUP=parameters_copy: WORK/params is a copy of SRC/data/parameters (a folder a run may not write into);
+#           parameters_typo: the same with matrix.json's "friction" misspelt "fricton";
+#           parameters_no_run_summary: the same without the matrix.summary.json its summary.json names
+#   -DMUST_EXIST=<;-list of paths>: files that must still be there after the run ("%WORK%" replaced)
 #   -DCHECK_SUMMARY=<;-list of keys>: the run's summary.json (ARGS' --out) must hold them and complete: true
 #   -DCHECK_FILES=<;-list of paths>: files that must exist in that folder too
 #   -DTIMEOUT=<s>: the run's time limit (default 120)
@@ -18,6 +22,16 @@ if(SETUP STREQUAL "unfinished_run")
   file(WRITE "${WORK}/unfinished/packing.csv" "# cut short\n")
 elseif(SETUP STREQUAL "user_folder")
   file(WRITE "${WORK}/user/notes.txt" "mine\n")
+elseif(SETUP MATCHES "^parameters_")
+  file(GLOB shipped "${SRC}/data/parameters/*.json")
+  file(COPY ${shipped} DESTINATION "${WORK}/params")
+  if(SETUP STREQUAL "parameters_typo")
+    file(READ "${WORK}/params/matrix.json" text)
+    string(REPLACE "\"friction\"" "\"fricton\"" text "${text}")
+    file(WRITE "${WORK}/params/matrix.json" "${text}")
+  elseif(SETUP STREQUAL "parameters_no_run_summary")
+    file(REMOVE "${WORK}/params/matrix.summary.json")
+  endif()
 endif()
 string(REPLACE "%WORK%" "${WORK}" ARGS "${ARGS}")
 # As a user runs it: no wait policy set, so the program re-executes itself once (examples/support/run.hpp).
@@ -36,6 +50,12 @@ if(EXPECT_RC STREQUAL "nonzero")
 elseif(NOT rc STREQUAL "${EXPECT_RC}")
   message(FATAL_ERROR "expected exit ${EXPECT_RC}, got '${rc}'")
 endif()
+foreach(kept IN LISTS MUST_EXIST)
+  string(REPLACE "%WORK%" "${WORK}" kept "${kept}")
+  if(NOT EXISTS "${kept}")
+    message(FATAL_ERROR "the run removed or moved ${kept}")
+  endif()
+endforeach()
 foreach(want IN LISTS EXPECT)
   string(REPLACE "%WORK%" "${WORK}" want "${want}")
   string(FIND "${text}" "${want}" at)

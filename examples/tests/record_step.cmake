@@ -1,0 +1,33 @@
+# The records come at a fixed strain step, whatever --max-strain: a run to 0.008 holds as many
+# records up to 0.004 as a run to 0.004 (within the pacing's rounding), not half as many.
+#   cmake -DEXE=<transverse_compression> -DWORK=<scratch> -P record_step.cmake
+file(REMOVE_RECURSE ${WORK})
+set(args --size-um 15 --vf 0.4 --strain-per-transit 2e-4 --threads 1 --quiet)
+function(records_up_to strain dir out_var)
+  file(STRINGS ${dir}/curve.csv lines)
+  list(POP_FRONT lines header)
+  string(REPLACE "," ";" header "${header}")
+  list(FIND header platen_strain k)
+  set(n 0)
+  foreach(line IN LISTS lines)
+    string(REPLACE "," ";" fields "${line}")
+    list(GET fields ${k} e)
+    if(e LESS_EQUAL ${strain})  # CMake compares these decimal texts as numbers
+      math(EXPR n "${n} + 1")
+    endif()
+  endforeach()
+  set(${out_var} ${n} PARENT_SCOPE)
+endfunction()
+foreach(max IN ITEMS 0.004 0.008)
+  execute_process(COMMAND ${EXE} ${args} --max-strain ${max} --out ${WORK}/max${max} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 2)  # both stop short of final failure
+    message(FATAL_ERROR "--max-strain ${max}: exit ${rc}, expected 2")
+  endif()
+endforeach()
+records_up_to(0.004 ${WORK}/max0.004 short)
+records_up_to(0.004 ${WORK}/max0.008 long)
+message("records up to 0.004: ${short} (--max-strain 0.004), ${long} (--max-strain 0.008)")
+math(EXPR diff "${short} - ${long}")
+if(diff GREATER 2 OR diff LESS -2 OR short LESS 40)
+  message(FATAL_ERROR "the record step depends on --max-strain")
+endif()
