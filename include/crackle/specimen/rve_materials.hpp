@@ -62,20 +62,25 @@ inline std::filesystem::path default_parameters_dir() {
 #endif
 }
 
+// The calibration runs a parameters folder's summary.json names (matrix_run, fibre_run: as
+// scripts/calibrate-all.sh writes it) must be there: without them nothing vouches for
+// matrix.json and fibre.json. A folder whose summary names none (made by hand) is not checked.
+inline void require_named_calibration_runs(const std::filesystem::path& dir) {
+    const auto summary = dir / io::run_summary_name;
+    const auto named = io::parse_flat_json_strings(io::read_text_file(summary), summary.string());
+    for (const char* key : {"matrix_run", "fibre_run"})
+        if (const auto it = named.find(key); it != named.end() && !std::filesystem::exists(dir / it->second))
+            throw ParametersFileError(fmt::format("{}: /{} names '{}', which is not there: the folder is not the "
+                                                  "calibration it says it is; copy that run's summary beside the "
+                                                  "parameters",
+                                                  summary.string(), key, (dir / it->second).string()));
+}
+
 // The materials of an RVE from DIR/matrix.json and DIR/fibre.json (see above). Errors name the
 // folder or the file and key (RunFolderError, ParametersFileError).
 inline RveMaterials rve_materials_from(const std::filesystem::path& dir) {
     io::require_complete_run(dir);
-    // The calibration runs the folder's summary names (scripts/calibrate-all.sh) must be there:
-    // without them nothing vouches for matrix.json and fibre.json.
-    const auto folder = io::parse_flat_json_strings(io::read_text_file(dir / io::run_summary_name),
-                                                    (dir / io::run_summary_name).string());
-    for (const char* key : {"matrix_run", "fibre_run"})
-        if (const auto it = folder.find(key); it != folder.end() && !std::filesystem::exists(dir / it->second))
-            throw ParametersFileError(fmt::format("{}: /{} names '{}', which is not there: the folder is not the "
-                                                  "calibration it says it is; copy that run's summary beside the "
-                                                  "parameters", (dir / io::run_summary_name).string(), key,
-                                                  (dir / it->second).string()));
+    require_named_calibration_runs(dir);
     RveMaterials m;
     const auto mf = dir / "matrix.json", ff = dir / "fibre.json";
     const std::string text = io::read_text_file(mf);
