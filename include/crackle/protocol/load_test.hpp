@@ -37,6 +37,10 @@
 namespace crackle::protocol {
 
 namespace detail {
+// Record columns the CSV may leave empty: kinetic over strain energy is infinite while nothing
+// is strained yet (the first record of a run that starts moving). Any other non-finite record
+// is refused by the writer (io/csv.hpp).
+inline const std::vector<std::string> columns_that_may_be_empty{"kinetic_over_strain"};
 // ceil(estimate) as int64, refused (with the estimate) beyond the limit or when not finite.
 inline std::int64_t checked_steps(double estimate, double limit, std::string_view label, std::string_view stage) {
     if (!(estimate <= limit))
@@ -149,7 +153,7 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
         in.expect_end();
         if (table.empty() || at.every < 1) refuse("no records or no record cadence in it");
         if (!opt.csv.empty()) {  // the file may hold rows past the checkpoint: write it again
-            csv.emplace(opt.csv, table.names());
+            csv.emplace(opt.csv, table.names(), detail::columns_that_may_be_empty);
             for (std::size_t i = 0; i < table.size(); ++i) csv->row(std::span<const double>(table.row(i)));
         }
         res.resumed_from_step = model.step_count();
@@ -168,7 +172,7 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
         row.add("broken_pairs", static_cast<double>(detail::removals(model) - removals0));
         const bool first = table.empty();
         table.append(std::move(row));
-        if (first && !opt.csv.empty()) csv.emplace(opt.csv, table.names());
+        if (first && !opt.csv.empty()) csv.emplace(opt.csv, table.names(), detail::columns_that_may_be_empty);
         if (csv) csv->row(std::span<const double>(table.back()));
     };
 

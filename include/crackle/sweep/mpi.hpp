@@ -13,6 +13,7 @@
 // variables say so), and finalised at exit if this code started it.
 #include "crackle/core/error.hpp"
 #include "crackle/sweep/executor.hpp"
+#include "crackle/sweep/stop_signals.hpp"
 #include "crackle/sweep/report.hpp"
 
 #include <nlohmann/json.hpp>
@@ -126,9 +127,17 @@ void run_over_ranks(const Sweep& sweep, const Options& opt, unsigned slots, cons
                     const std::vector<std::size_t>& todo, Record record) {
     const auto env = case_environment(opt.threads_per_case, slots * static_cast<unsigned>(launcher_local_size()));
     CaseExecutor exec(sweep, opt, slots, env, w.rank);
+    // A signal to a rank (mpirun passes SIGINT/SIGTERM to them all) is passed to its cases in
+    // flight; rank 0 hands out no more work, so every rank ends once its cases have.
+    install_stop_handlers();
+    std::size_t passed_on = stop_signals_received();
+    const auto pass_signals_on = [&] {
+        if (stop_signals_received() > passed_on) exec.signal_all(SIGTERM), passed_on = stop_signals_received();
+    };
     if (w.rank != 0) {
         bool more = true;
         while (more || exec.running() > 0) {
+            pass_signals_on();
             bool busy = false;
             while (more && exec.has_free_slot()) {
                 long long index = -1;
@@ -154,6 +163,8 @@ void run_over_ranks(const Sweep& sweep, const Options& opt, unsigned slots, cons
     std::size_t outstanding = 0;  // handed to other ranks, result not yet back
     int stopped = 0;              // ranks told there is no more work
     while (!(queue.empty() && outstanding == 0 && exec.running() == 0 && stopped == w.size - 1)) {
+        pass_signals_on();
+        if (stop_signals_received() > 0) queue.clear();  // not started: run() reports them so
         bool busy = false;
         while (!queue.empty() && exec.has_free_slot()) {
             exec.start(queue.front());

@@ -17,9 +17,9 @@
 // - A failed case (non-zero exit, signal, no complete summary, a null value not in
 //   Options::may_be_empty, a case folder another live run holds) is reported in the Report,
 //   failures.csv and sweep_status.json, and the others go on.
-// - Locally, SIGINT/SIGTERM to this process are passed to the cases in flight, no case more
-//   starts, and Report::interrupted says why (stop_signals.hpp); cases die with this process
-//   however it dies (process.hpp).
+// - SIGINT/SIGTERM to this process (to any rank under MPI) are passed to its cases in flight,
+//   no case more starts, and Report::interrupted says why (stop_signals.hpp); cases die with
+//   their process however it dies (process.hpp).
 // - Outputs (tables.hpp): table.csv (same bytes whichever way it ran), timings.csv,
 //   failures.csv, sweep_status.json.
 // Throws InvalidArgument for an empty sweep or a program path that is not an executable, and
@@ -171,15 +171,17 @@ inline Report run(const Sweep& sweep, const Options& opt = {}) {
             for (auto& f : finished) record(f.index, std::move(f.result));
             if (finished.empty()) idle_pause();
         }
-        if (stop_signals_received() > 0) {
-            rep.interrupted = stop_reason();
-            for (; next < todo.size(); ++next) {
-                CaseResult& r = rep.cases[todo[next]];
-                r.id = sweep.cases()[todo[next]].id;
-                r.state = CaseState::failed;
-                r.error = "not started: the sweep was " + rep.interrupted;
-                ++rep.failed;
-            }
+    }
+    // Cases never started because a signal came (locally or on any rank): failed, "not started".
+    if (stop_signals_received() > 0 && lead) {
+        rep.interrupted = stop_reason();
+        for (const std::size_t i : todo) {
+            CaseResult& r = rep.cases[i];
+            if (!r.id.empty()) continue;  // recorded: it ran
+            r.id = sweep.cases()[i].id;
+            r.state = CaseState::failed;
+            r.error = "not started: the sweep was " + rep.interrupted;
+            ++rep.failed;
         }
     }
 
