@@ -112,6 +112,16 @@ TEST_CASE("envelope rates: C2 at the shear rate, path A at its own or the shear 
     CHECK(experiment::case_rate(BiaxialPath::path_a, 3.33e-5, 0.0, 3.7e-6) == 3.7e-6);
 }
 
+TEST_CASE("criteria.csv: a criterion with no envelope at some sigma22 is refused, not written as NaN") {
+    const auto dir = test::fresh_test_dir("criteria_csv");
+    criteria::Strengths s;
+    CHECK_NOTHROW(write_criteria_csv(dir / "ok.csv", criteria_table(s, 11)));
+    s.Yc = 6e7, s.Yt = 5e7;  // Puck's plane search has no envelope near uniaxial tension here
+    CHECK_THROWS_WITH_AS(write_criteria_csv(dir / "nan.csv", criteria_table(s, 101)),
+                         doctest::Contains("Puck (action-plane search) has no envelope at sigma22"), InvalidArgument);
+    CHECK_FALSE(std::filesystem::exists(dir / "nan.csv"));
+}
+
 TEST_CASE("envelope point from a summary: strength_end read, absent as final_drop (older summaries), bad refused") {
     std::vector<std::pair<std::string, std::string>> v{
         {"path", "path_b"}, {"seed", "1"}, {"target_Pa", "9.6e6"}, {"fraction", "0.1"}, {"sigma22_Pa", "-9.6e6"},

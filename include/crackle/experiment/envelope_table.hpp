@@ -186,8 +186,17 @@ inline std::vector<CriteriaRow> criteria_table(const criteria::Strengths& s, int
     return rows;
 }
 
+// A criterion with no envelope at some sigma22 for the run's strengths is refused (InvalidArgument
+// naming it): no table of NaN from a run that says it is complete (envelope_summary makes it a
+// problem).
 inline void write_criteria_csv(const std::filesystem::path& path, std::span<const CriteriaRow> rows) {
     using detail::csv_number;
+    for (const auto& r : rows)
+        for (const auto& [name, v] : {std::pair{"Hashin", r.hashin}, std::pair{"Puck (Eq 35 plane)", r.puck_paper},
+                                      std::pair{"Puck (action-plane search)", r.puck_search}})
+            if (!v || !std::isfinite(*v))
+                throw InvalidArgument(fmt::format("{}: {} has no envelope at sigma22 = {:g} Pa for this run's strengths",
+                                                  path.string(), name, r.sigma22));
     std::string out = "sigma22_Pa,hashin_tau23_Pa,puck_paper_tau23_Pa,puck_search_tau23_Pa\n";
     for (const auto& r : rows)
         out += fmt::format("{},{},{},{}\n", r.sigma22, csv_number(r.hashin), csv_number(r.puck_paper),
