@@ -5,7 +5,8 @@
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})
 set(out ${WORK}/out)
-set(args --tiny --workers 2 --threads 1 --checkpoint-every 300 --quiet --out ${out})
+# Slower than --tiny's rate, so that the cases are still loading when the signal comes.
+set(args --tiny --rate 5e-5 --workers 2 --threads 1 --checkpoint-every 300 --quiet --out ${out})
 set(script [=[
 "$0" "$@" > "$WORK/sweep.txt" 2>&1 & pid=$!
 i=0
@@ -46,10 +47,20 @@ endif()
 if(NOT said MATCHES "interrupted by signal 15")
   message(FATAL_ERROR "the sweep did not say why it stopped")
 endif()
-file(READ ${out}/s1_C1/summary.json case)
-if(NOT case MATCHES "interrupted by a signal" OR NOT EXISTS ${out}/s1_C1/checkpoint.bin)
-  message(FATAL_ERROR "case s1_C1 wrote no last checkpoint:\n${case}")
+# The cases in flight (C1 and C2, two workers) wrote their last checkpoint; one may have ended
+# on its own just before the signal.
+set(interrupted 0)
+foreach(c IN ITEMS s1_C1 s1_C2 s1_C3)
+  if(EXISTS ${out}/${c}/summary.json)
+    file(READ ${out}/${c}/summary.json case)
+    if(case MATCHES "interrupted by a signal" AND EXISTS ${out}/${c}/checkpoint.bin)
+      math(EXPR interrupted "${interrupted} + 1")
+    endif()
+  endif()
+endforeach()
+if(interrupted EQUAL 0)
+  message(FATAL_ERROR "no case in flight wrote a last checkpoint")
 endif()
-if(EXISTS ${out}/RUNNING OR EXISTS ${out}/s1_C1/RUNNING)
+if(EXISTS ${out}/RUNNING OR EXISTS ${out}/s1_C1/RUNNING OR EXISTS ${out}/s1_C2/RUNNING)
   message(FATAL_ERROR "a RUNNING marker was left by a sweep that ended on its own")
 endif()
