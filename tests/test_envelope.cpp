@@ -262,8 +262,14 @@ TEST_CASE("envelope folder: a rerun with other materials or another sigma0 is re
     const std::string first = text(1e6);
     CHECK(first.find("matrix.json") != std::string::npos);
     CHECK(first.find("sigma0 1000000") != std::string::npos);
+    // A finished sweep's summary goes when the folder is claimed again: a rerun stopped half-way
+    // (new cases half-written) must not keep "complete": true.
+    fs::create_directories(dir / "env");
+    io::write_file_atomically(dir / "env" / "summary.json", "{\"complete\": true}\n");
     {
         const auto live = sweep::claim_folder(dir / "env", first);
+        CHECK_FALSE(fs::exists(dir / "env" / "summary.json"));
+        CHECK_THROWS_WITH(io::require_complete_run(dir / "env"), doctest::Contains("the run is going on"));
         // One sweep per folder: a second one while the first holds it is refused with its pid.
         CHECK_THROWS_WITH((void)sweep::claim_folder(dir / "env", first), doctest::Contains("in use by another run"));
     }
