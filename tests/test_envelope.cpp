@@ -112,6 +112,16 @@ TEST_CASE("envelope rates: C2 at the shear rate, path A at its own or the shear 
     CHECK(experiment::case_rate(BiaxialPath::path_a, 3.33e-5, 0.0, 3.7e-6) == 3.7e-6);
 }
 
+TEST_CASE("criteria.csv: a criterion with no envelope at some sigma22 is refused, not written as NaN") {
+    const auto dir = test::fresh_test_dir("criteria_csv");
+    criteria::Strengths s;
+    CHECK_NOTHROW(write_criteria_csv(dir / "ok.csv", criteria_table(s, 11)));
+    s.Yc = 6e7, s.Yt = 5e7;  // Puck's plane search has no envelope near uniaxial tension here
+    CHECK_THROWS_WITH_AS(write_criteria_csv(dir / "nan.csv", criteria_table(s, 101)),
+                         doctest::Contains("Puck (action-plane search) has no envelope at sigma22"), InvalidArgument);
+    CHECK_FALSE(std::filesystem::exists(dir / "nan.csv"));
+}
+
 TEST_CASE("envelope point from a summary: strength_end read, absent as final_drop (older summaries), bad refused") {
     std::vector<std::pair<std::string, std::string>> v{
         {"path", "path_b"}, {"seed", "1"}, {"target_Pa", "9.6e6"}, {"fraction", "0.1"}, {"sigma22_Pa", "-9.6e6"},
@@ -252,12 +262,22 @@ TEST_CASE("envelope folder: a rerun with other materials or another sigma0 is re
     const std::string first = text(1e6);
     CHECK(first.find("matrix.json") != std::string::npos);
     CHECK(first.find("sigma0 1000000") != std::string::npos);
-    sweep::claim_folder(dir / "env", first);
-    CHECK_NOTHROW(sweep::claim_folder(dir / "env", first));  // the same settings resume
+    // A finished sweep's summary goes when the folder is claimed again: a rerun stopped half-way
+    // (new cases half-written) must not keep "complete": true.
+    fs::create_directories(dir / "env");
+    io::write_file_atomically(dir / "env" / "summary.json", "{\"complete\": true}\n");
+    {
+        const auto live = sweep::claim_folder(dir / "env", first);
+        CHECK_FALSE(fs::exists(dir / "env" / "summary.json"));
+        CHECK_THROWS_WITH(io::require_complete_run(dir / "env"), doctest::Contains("the run is going on"));
+        // One sweep per folder: a second one while the first holds it is refused with its pid.
+        CHECK_THROWS_WITH((void)sweep::claim_folder(dir / "env", first), doctest::Contains("in use by another run"));
+    }
+    CHECK_NOTHROW((void)sweep::claim_folder(dir / "env", first));  // the same settings resume
     CHECK(text(0.0) != first);
-    CHECK_THROWS_WITH(sweep::claim_folder(dir / "env", text(0.0)), doctest::Contains("a sweep folder of other settings"));
+    CHECK_THROWS_WITH((void)sweep::claim_folder(dir / "env", text(0.0)), doctest::Contains("a sweep folder of other settings"));
     std::ofstream(dir / "parameters" / "matrix.json", std::ios::app) << "\n";  // same values, other file
     const std::string recalibrated = text(1e6);
     CHECK(recalibrated != first);
-    CHECK_THROWS_WITH(sweep::claim_folder(dir / "env", recalibrated), doctest::Contains("other settings"));
+    CHECK_THROWS_WITH((void)sweep::claim_folder(dir / "env", recalibrated), doctest::Contains("other settings"));
 }

@@ -67,10 +67,25 @@ inline std::filesystem::path default_parameters_dir() {
 #endif
 }
 
+// The calibration runs a parameters folder's summary.json names (matrix_run, fibre_run: as
+// scripts/calibrate-all.sh writes it) must be there: without them nothing vouches for
+// matrix.json and fibre.json. A folder whose summary names none (made by hand) is not checked.
+inline void require_named_calibration_runs(const std::filesystem::path& dir) {
+    const auto summary = dir / io::run_summary_name;
+    const auto named = io::parse_flat_json_strings(io::read_text_file(summary), summary.string());
+    for (const char* key : {"matrix_run", "fibre_run"})
+        if (const auto it = named.find(key); it != named.end() && !std::filesystem::exists(dir / it->second))
+            throw ParametersFileError(fmt::format("{}: /{} names '{}', which is not there: the folder is not the "
+                                                  "calibration it says it is; copy that run's summary beside the "
+                                                  "parameters",
+                                                  summary.string(), key, (dir / it->second).string()));
+}
+
 // The materials of an RVE from DIR/matrix.json and DIR/fibre.json (see above). Errors name the
 // folder or the file and key (RunFolderError, ParametersFileError).
 inline RveMaterials rve_materials_from(const std::filesystem::path& dir) {
     io::require_complete_run(dir);
+    require_named_calibration_runs(dir);
     RveMaterials m;
     // A named reading may keep its calibration elsewhere (interface.json's materials_from), so
     // that it shares the calibrated files instead of copying them.
@@ -80,6 +95,7 @@ inline RveMaterials rve_materials_from(const std::filesystem::path& dir) {
                          : (dir / m.interface_reading.materials_from).lexically_normal();
     if (cal != dir) {
         io::require_complete_run(cal);
+        require_named_calibration_runs(cal);
         if (std::filesystem::exists(cal / "interface.json"))
             throw ParametersFileError(fmt::format("{}: /materials_from: '{}' has an interface.json of its own; name a "
                                                   "folder of calibrated files, not another reading",
