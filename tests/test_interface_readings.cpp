@@ -186,7 +186,7 @@ TEST_CASE("a parameter folder with interface.json builds its RVEs with that read
     const fs::path dir = fs::temp_directory_path() / "crackle_test_interface_reading";
     fs::remove_all(dir);
     fs::create_directories(dir);
-    for (const char* f : {"matrix.json", "fibre.json", "matrix.summary.json", "summary.json"})
+    for (const char* f : {"matrix.json", "fibre.json", "matrix.summary.json", "fibre.summary.json", "summary.json"})
         fs::copy_file(default_parameters_dir() / f, dir / f);
     const auto plain = rve_materials_from(dir);
     CHECK(plain.interface_reading.file.empty());
@@ -224,7 +224,7 @@ TEST_CASE("a named reading keeps its calibration in another folder (materials_fr
     const fs::path root = fs::temp_directory_path() / "crackle_test_materials_from";
     fs::remove_all(root);
     fs::create_directories(root / "reading");
-    for (const char* f : {"matrix.json", "fibre.json", "matrix.summary.json", "summary.json"})
+    for (const char* f : {"matrix.json", "fibre.json", "matrix.summary.json", "fibre.summary.json", "summary.json"})
         fs::copy_file(default_parameters_dir() / f, root / f);
     { std::ofstream(root / "reading" / "summary.json") << R"({"complete": true})"; }
     { std::ofstream(root / "reading" / "interface.json") << R"({"never_fails": true, "materials_from": ".."})"; }
