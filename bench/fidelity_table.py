@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The readings table of docs/fidelity.md from rve_choices CSV files.
 
-One row per (file label, variant): C1 (Y_T), C2 (S_T) and C3 (Y_C) strengths in MPa, E2 from
+One row per (file label, variant): C1 (Y_T), C2 (S_T) and C3 (Y_C) strengths in MPa, a stiffness from
 the C1 curve (secant to 3 MPa, inside every reading's elastic range, when the file has curves), damage at the peak
 (complete debonds / interface yields / matrix cracks) and the C3 crack band's angle.
 
@@ -65,7 +65,7 @@ def main(argv):
                 order.append(key)
                 curves_of[key] = curves
             table[key][r["case"]] = r
-    out = ["| reading | Y_T = C1 | S_T = C2 | Y_C = C3 | E2 (C1 secant) | at C3's peak: debonds / yields / matrix cracks | C3 band |",
+    out = ["| reading | Y_T = C1 | S_T = C2 | Y_C = C3 | C1 secant to 3 MPa (not the probe E2) | at C3's peak: debonds / yields / matrix cracks | C3 band |",
            "|---|---|---|---|---|---|---|"]
 
     def strength(c):
