@@ -19,6 +19,7 @@
 //                                          shear driven                   peak tau23, its sigma22
 #include "crackle/core/error.hpp"
 #include "crackle/damage.hpp"
+#include "crackle/experiment/rve_test_run.hpp"
 #include "crackle/measure/crack_angle.hpp"
 #include "crackle/protocol/load_test.hpp"
 
@@ -147,14 +148,9 @@ struct BiaxialTest {
     protocol::CheckpointOptions checkpoint{};  // as the transverse test's (experiment/start_state.hpp)
 };
 
-inline void validate(const BiaxialTest& t) {
-    using enum BiaxialPath;
-    require_finite("biaxial target", t.target);
-    if ((t.path == path_a || t.path == path_b) && !(t.target > 0.0))
-        throw_invalid(t.path == path_a ? "path_a target tau23 (Pa)" : "path_b target compression (Pa)", t.target,
-                      "must be > 0");
-    if (t.path == proportional && t.target == 0.0)
-        throw_invalid("proportional target tau23/|sigma22|", t.target, "must be non-zero (use tension or compression)");
+// The options any loading path runs with (rate, time step, servos, records); validate() adds
+// what the named path asks of its target.
+inline void validate_loading(const BiaxialTest& t) {
     require_positive("strain_per_transit", t.strain_per_transit);
     require_positive("wave_modulus (Pa)", t.wave_modulus);
     require_in_range("dt_factor", t.dt_factor, 1e-3, 10.0);
@@ -174,6 +170,17 @@ inline void validate(const BiaxialTest& t) {
     require_positive("relax_ratio", t.relax_ratio);
 }
 
+inline void validate(const BiaxialTest& t) {
+    using enum BiaxialPath;
+    require_finite("biaxial target", t.target);
+    if ((t.path == path_a || t.path == path_b) && !(t.target > 0.0))
+        throw_invalid(t.path == path_a ? "path_a target tau23 (Pa)" : "path_b target compression (Pa)", t.target,
+                      "must be > 0");
+    if (t.path == proportional && t.target == 0.0)
+        throw_invalid("proportional target tau23/|sigma22|", t.target, "must be non-zero (use tension or compression)");
+    validate_loading(t);
+}
+
 struct Stress22 {
     double sigma22 = 0.0;  // Pa, tension positive
     double tau23 = 0.0;    // Pa
@@ -191,11 +198,13 @@ struct HeldBand {
     }
 };
 
-struct BiaxialResult {
-    BiaxialPath path = BiaxialPath::tension;
+// The shared numbers (records, warnings, damage counts since loading began, the release, the
+// rate and the time step, the peak's step): RveTestRun (rve_test_run.hpp).
+struct BiaxialResult : RveTestRun {
+    std::string name;               // of the path run (LoadingPath::name)
+    BiaxialPath path = BiaxialPath::tension;  // run_biaxial_test: the path named
     ProportionalDrive drive = ProportionalDrive::normal;  // proportional: the one it used (never automatic)
-    protocol::RecordTable records;  // loadings' columns; sigma22_Pa, tau23_Pa on every record
-    std::vector<protocol::StageResult> stages;
+    std::vector<protocol::StageResult> stages;  // records: sigma22_Pa, tau23_Pa on every one
     Stress22 peak;            // the stress state at the strength (peak of the last stage)
     double strength = 0.0;    // Pa, the peak itself (|sigma22| or tau23, see strength_kind)
     double record_strength = 0.0;  // Pa, the largest of the same stress on a record (<= strength)
@@ -206,17 +215,8 @@ struct BiaxialResult {
     bool preload_reached = true;  // path_a / path_b: the first stage reached its target
     bool complete = false;        // preload reached and failed (path_b: or reached its strain cap), on its path
     double held_error_at_peak = 0.0;  // path_a, path_b, proportional: |held at the peak / target - 1|
-    std::int64_t peak_step = 0, steps = 0;
-    DamageCounts at_peak, at_end;  // since loading began
     measure::CrackAngleResult band;  // crack events up to final failure, angles from +x (the sigma22 axis)
     std::size_t band_events = 0;
-    std::size_t removed_walls = 0, particles = 0;
-    std::size_t release_events = 0;  // pair events while the packing walls backed off and the RVE relaxed
-    double wave_speed = 0.0, loaded_length = 0.0, strain_rate = 0.0, boundary_velocity = 0.0;
-    double dt = 0.0, critical_dt = 0.0, wall_seconds = 0.0;
-    std::vector<std::string> warnings;
-    bool interrupted = false;             // stopped by checkpoint.stop_flag: records so far, no strength
-    std::int64_t resumed_from_step = -1;  // the model step the load resumed from; -1: not resumed
 };
 
 }  // namespace crackle::experiment

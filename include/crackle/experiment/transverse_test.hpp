@@ -39,6 +39,7 @@
 #include "crackle/experiment/damage_hold.hpp"
 #include "crackle/experiment/damage_columns.hpp"
 #include "crackle/experiment/rate_control.hpp"
+#include "crackle/experiment/rve_test_run.hpp"
 #include "crackle/experiment/start_state.hpp"
 #include "crackle/experiment/wall_release.hpp"
 #include "crackle/experiment/strain_triggers.hpp"
@@ -108,36 +109,26 @@ struct TransverseTest {
     typename StrainTriggers<M>::Restored on_frame_restored{};  // resume: each frame the run had written
 };
 
-struct TransverseResult {
+// The shared numbers (records, warnings, damage counts, the release, the rate and the time
+// step): RveTestRun (rve_test_run.hpp).
+struct TransverseResult : RveTestRun {
     TransverseKind kind = TransverseKind::compression;
-    protocol::RecordTable records;
     CurveColumns columns;
     CurveMetrics curve;  // strength, strain_at_peak, failure_strain, modulus (E or G)
-    std::vector<std::string> warnings;
     bool failed = false;          // final failure reached
     bool target_reached = false;  // stopped by failure or max_strain, not the step limit
     bool complete = false;        // failed and target_reached
     bool quasi_static = false;    // kinetic energy small in the modulus window
-    std::int64_t peak_step = 0;   // model step of the peak record
-    DamageCounts at_peak, at_end;
     CrackBand band_at_peak, band_at_end;
     std::vector<Trigger> maps;
-    std::size_t removed_walls = 0, particles = 0;
-    long release_steps = 0, relax_steps = 0;
-    std::size_t release_events = 0;  // damage while the packing walls were released
-    std::size_t first_event = 0;     // the model's first event of the test (events before: assembly, release)
-    double mean_density = 0.0, wave_speed = 0.0, loaded_length = 0.0, transit_time = 0.0;
-    double strain_rate = 0.0, boundary_velocity = 0.0;  // 1/s; m/s of each platen or edge (the slow rate)
-    double fast_velocity = 0.0;                         // m/s while elastic; 0: constant rate
+    std::size_t first_event = 0;  // the model's first event of the test (events before: assembly, release)
+    double transit_time = 0.0;
+    double fast_velocity = 0.0;   // m/s while elastic; 0: constant rate
     RateSwitch rate_switch;
     DamageHoldState hold;
-    double dt = 0.0, critical_dt = 0.0, max_mass_factor = 1.0;
+    double max_mass_factor = 1.0;
     bool density_scaled = false;
-    std::int64_t steps = 0;
-    double wall_seconds = 0.0;
     double sigma22_at_peak = 0.0;  // Pa, shear: the edges' normal stress at the peak record (tension +)
-    bool interrupted = false;             // stopped by checkpoint.stop_flag: records so far, no metrics
-    std::int64_t resumed_from_step = -1;  // the model step the load resumed from; -1: not resumed
 };
 
 namespace detail {
@@ -162,113 +153,67 @@ inline void validate(const auto& o) {
 
 }  // namespace detail
 
+namespace detail {
+// The boundary of one transverse test and the probes on it; built once the release is done.
 template <class M>
-TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
-    static_assert(M::dim == 2, "run_transverse_test: 2D RVEs");
-    static_assert(std::is_same_v<decltype(model.integrator().damping), damping::Local>,
-                  "run_transverse_test: the integrator's damping must be damping::Local");
-    detail::validate(opt);
-    const auto t0 = std::chrono::steady_clock::now();
-    const bool comp = opt.kind == TransverseKind::compression;
-    const std::string label = opt.label.empty() ? std::string(to_string(opt.kind)) : opt.label;
-    const double max_strain = opt.max_strain > 0.0 ? opt.max_strain : comp ? 0.05 : 0.08;
-    TransverseResult r;
-    r.kind = opt.kind;
-    const auto& p = model.particles();
-    r.particles = p.size();
-
-    double mass = 0.0, area = 0.0;  // nominal: no scaling has been applied yet (true masses)
-    for (std::size_t i = 0; i < p.size(); ++i) mass += p.mass[i], area += std::numbers::pi * p.radius[i] * p.radius[i];
-    r.mean_density = mass / (area * Ball<2>::thickness);
-    r.wave_speed = std::sqrt(opt.wave_modulus / r.mean_density);
-    double mean_radius = area > 0 ? std::sqrt(area / (std::numbers::pi * static_cast<double>(p.size()))) : 0.0;
-
-    // Own the boundary: the packing walls back away slowly until free, go, and the RVE rests.
-    model.integrator().damping = damping::Local(opt.damping);
-    const WallRelease release{.speed = 0.5 * opt.release_per_transit * r.wave_speed,
-                              .per_transit = opt.release_per_transit, .relax_ratio = opt.relax_ratio,
-                              .relax_max_steps = opt.relax_max_steps};
-    const auto prep = prepare_or_restore(model, opt.checkpoint, label, to_string(opt.kind),
-                                         [&] { return release_packing_walls(model, release, label); });
-    if (prep.numbers.size() != 4)
-        throw io::CheckpointError(fmt::format("{}: the start state reports {} numbers, not 4", label, prep.numbers.size()));
-    r.removed_walls = static_cast<std::size_t>(prep.numbers[0]), r.release_events = static_cast<std::size_t>(prep.numbers[3]);
-    r.release_steps = static_cast<long>(prep.numbers[1]), r.relax_steps = static_cast<long>(prep.numbers[2]);
-    r.warnings = prep.warnings;
-
-    std::unique_ptr<protocol::Platens<M>> platens;
-    std::unique_ptr<protocol::Edges<M>> edges;
+struct TransverseRig {
+    std::unique_ptr<protocol::Platens<M>> platens;  // compression
+    std::unique_ptr<protocol::Edges<M>> edges;      // shear
+    std::unique_ptr<NormalServo<M>> servo;          // shear with pure_shear
+    std::unique_ptr<StressColumns<M>> stress_columns;
     protocol::Monitor monitor;
-    if (comp) {
+
+    void set_speed(double v) {
+        if (platens) platens->set_wall_speed(v);
+        else edges->drive_shear(v);
+    }
+};
+
+template <class M>
+void build_boundary(M& model, const TransverseTest<M>& opt, TransverseResult& r, TransverseRig<M>& rig) {
+    if (opt.kind == TransverseKind::compression) {
         protocol::PlatenOptions po;
         po.axis = 1;
         po.wall_velocity = 0.0;  // set once the gap is known
         po.label = "platens";
-        platens = std::make_unique<protocol::Platens<M>>(model, po);
-        r.loaded_length = platens->initial_gap();
+        rig.platens = std::make_unique<protocol::Platens<M>>(model, po);
+        r.loaded_length = rig.platens->initial_gap();
     } else {
-        edges = std::make_unique<protocol::Edges<M>>(model);
-        r.loaded_length = edges->separation();
-        edges->drive_normal(0.0);  // never free; the servo takes it over when pure_shear
+        rig.edges = std::make_unique<protocol::Edges<M>>(model);
+        r.loaded_length = rig.edges->separation();
+        rig.edges->drive_normal(0.0);  // never free; the servo takes it over when pure_shear
     }
     r.transit_time = r.loaded_length / r.wave_speed;
     r.strain_rate = opt.loading_rate() / r.transit_time;
     r.boundary_velocity = 0.5 * r.strain_rate * r.loaded_length;
     const bool adaptive = opt.adaptive.enabled(opt.loading_rate());
     if (adaptive) r.fast_velocity = r.boundary_velocity * opt.adaptive.fast_per_transit / opt.loading_rate();
-    auto set_speed = [&](double v) {
-        if (comp) platens->set_wall_speed(v);
-        else edges->drive_shear(v);
-    };
-    set_speed(r.boundary_velocity);
+    rig.set_speed(r.boundary_velocity);
     // Shear: the sigma22 and tau23 columns, and the normal servo, capped at twice the fastest
     // drive (biaxial's servo_speed_factor default).
-    std::unique_ptr<NormalServo<M>> servo;
-    std::unique_ptr<StressColumns<M>> stress_columns;
-    if (!comp) {
-        stress_columns = std::make_unique<StressColumns<M>>([&e = *edges] { return e.normal_stress(); },
-                                                            [&e = *edges] { return e.shear_stress(); });
+    if (rig.edges) {
+        rig.stress_columns = std::make_unique<StressColumns<M>>([&e = *rig.edges] { return e.normal_stress(); },
+                                                                [&e = *rig.edges] { return e.shear_stress(); });
         if (opt.pure_shear) {
-            servo = std::make_unique<NormalServo<M>>(*edges, 0.0, opt.wave_modulus,
-                                                     opt.normal_servo_transits * r.transit_time,
-                                                     2.0 * std::max(r.boundary_velocity, r.fast_velocity));
-            servo->start();
+            rig.servo = std::make_unique<NormalServo<M>>(*rig.edges, 0.0, opt.wave_modulus,
+                                                         opt.normal_servo_transits * r.transit_time,
+                                                         2.0 * std::max(r.boundary_velocity, r.fast_velocity));
+            rig.servo->start();
         }
     }
-    monitor = comp ? platens->monitor() : edges->shear_monitor();
+    rig.monitor = rig.platens ? rig.platens->monitor() : rig.edges->shear_monitor();
     // Records and the step estimate are paced at the speed the run starts with (the fast one
     // when adaptive: records then come denser in strain once the rate drops).
-    {
-        const double length = r.loaded_length, v = adaptive ? r.fast_velocity : r.boundary_velocity;
-        monitor.steps_to = [length, v](double target, double dt) { return target * length / (2.0 * v * dt); };
-    }
-    r.columns = comp ? CurveColumns{"platen_strain", "stress_Pa", "axial_strain", "lateral_strain"}
-                     : CurveColumns{"edge_shear_strain", "edge_shear_stress_Pa", "edge_shear_strain"};
+    const double length = r.loaded_length, v = adaptive ? r.fast_velocity : r.boundary_velocity;
+    rig.monitor.steps_to = [length, v](double target, double dt) { return target * length / (2.0 * v * dt); };
+    r.columns = rig.platens ? CurveColumns{"platen_strain", "stress_Pa", "axial_strain", "lateral_strain"}
+                            : CurveColumns{"edge_shear_strain", "edge_shear_stress_Pa", "edge_shear_strain"};
+}
 
-    const double crit = model.critical_time_step().dt;
-    model.set_time_step(opt.time_step_factor() * crit, {0.8, true});
-    r.critical_dt = crit;
-
-    DamageColumns<M> damage(model);
-    StrainTriggers<M> maps(opt.maps_at, monitor.strain, opt.on_map, "maps_at strain");
-    StrainTriggers<M> frames(opt.frames_at, monitor.strain, opt.on_frame, "frames_at strain", opt.on_frame_restored);
-    std::vector<protocol::Loading<M>*> loadings{comp ? static_cast<protocol::Loading<M>*>(platens.get()) : edges.get(),
-                                                &damage, &maps, &frames};
-    if (servo) loadings.push_back(servo.get());
-    if (stress_columns) loadings.push_back(stress_columns.get());
-    const double arm = std::min(opt.arm_strain, 0.5 * max_strain);
-    std::unique_ptr<RateControl<M>> rate;
-    if (adaptive) {
-        rate = std::make_unique<RateControl<M>>(model, opt.adaptive, r.boundary_velocity, r.fast_velocity, set_speed,
-                                                monitor.strain, arm);
-        loadings.push_back(rate.get());
-    }
-    std::unique_ptr<DamageHold<M>> hold;
-    if (opt.hold.enabled) {
-        hold = std::make_unique<DamageHold<M>>(model, opt.hold, r.boundary_velocity, r.transit_time / model.dt(), set_speed);
-        loadings.push_back(hold.get());
-    }
-    if (opt.on_start) opt.on_start(model);
+template <class M>
+protocol::LoadTestOptions transverse_load_options(const TransverseTest<M>& opt, const std::string& label,
+                                                  const TransverseResult& r, double max_strain,
+                                                  const protocol::Monitor& monitor) {
     protocol::LoadTestOptions lo;
     lo.label = label;
     lo.records_per_stage = opt.records;
@@ -288,26 +233,17 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
                    {"max_strain", max_strain},
                    {"final_drop", opt.final_drop},
                    {"damping", opt.damping}};
-    // The stop rule sees no stress before arm_strain: the reaction spike of the boundary's
-    // sudden start would otherwise pass for a peak that the curve then "drops" from.
-    auto stop_monitor = monitor;
-    stop_monitor.stress = [m = monitor, arm] { return m.strain() < arm ? 0.0 : m.stress(); };
-    protocol::Stage<M> st{.name = to_string(opt.kind), .monitor = stop_monitor,
-                          .stop = {.target_strain = max_strain, .stop_fraction = 1.0 - opt.final_drop}};
-    const std::int64_t step0 = model.step_count();
-    auto run = protocol::run_load_test(model, lo, loadings, {st});
+    return lo;
+}
 
-    r.records = std::move(run.records);
-    r.warnings.insert(r.warnings.end(), run.warnings.begin(), run.warnings.end());
-    r.target_reached = run.complete;
-    r.steps = run.steps;
-    r.dt = run.dt;
-    r.resumed_from_step = run.resumed_from_step;
-    r.interrupted = run.interrupted;
-    if (r.interrupted) return r;
+// The curve's metrics, the peak, the damage and the crack bands, from the finished load.
+template <class M>
+void read_transverse(const M& model, const TransverseTest<M>& opt, const std::string& label,
+                     const protocol::StageResult& stage, std::size_t first_event, double arm, double max_strain,
+                     double band_width, std::int64_t step0, TransverseResult& r) {
+    const bool comp = opt.kind == TransverseKind::compression;
     r.density_scaled = model.time_step_report().density_scaled;
     r.max_mass_factor = model.time_step_report().max_mass_factor;
-    const auto& stage = run.stages.back();
     const StepPeak watched{stage.step_peak_stress, static_cast<double>(stage.step_peak_step), stage.step_peak_strain};
     r.curve = curve_metrics(r.records, r.columns, opt.final_drop, opt.window, opt.quasi_static_threshold, arm, &watched);
     r.failed = r.curve.failed;
@@ -323,16 +259,80 @@ TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
     r.peak_step = step0 + static_cast<std::int64_t>(r.curve.strength == watched.stress
                                                         ? watched.step : r.records.at(r.curve.peak_record, "step"));
     if (!comp) r.sigma22_at_peak = r.records.at(r.curve.peak_record, "sigma22_Pa");
-    const auto& ev = model.events().events();
-    const std::span<const PairEvent<2>> mine(ev.data() + damage.first_event(), ev.size() - damage.first_event());
+    const auto mine = events_since(model, first_event);
     r.at_peak = count_damage<M>(mine, r.peak_step);
     r.at_end = count_damage<M>(mine);
     measure::CrackAngleOptions co;
-    co.band_width = opt.band_width > 0.0 ? opt.band_width : 2.0 * mean_radius;
+    co.band_width = band_width;
     r.band_at_peak = crack_band<M>(mine, r.peak_step, co, comp);
     r.band_at_end = crack_band<M>(mine, all_steps, co, comp);
+    r.first_event = first_event;
+}
+}  // namespace detail
+
+template <class M>
+TransverseResult run_transverse_test(M& model, const TransverseTest<M>& opt) {
+    static_assert(M::dim == 2, "run_transverse_test: 2D RVEs");
+    static_assert(std::is_same_v<decltype(model.integrator().damping), damping::Local>,
+                  "run_transverse_test: the integrator's damping must be damping::Local");
+    detail::validate(opt);
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string label = opt.label.empty() ? std::string(to_string(opt.kind)) : opt.label;
+    const double max_strain = opt.max_strain > 0.0 ? opt.max_strain : opt.kind == TransverseKind::compression ? 0.05 : 0.08;
+    TransverseResult r;
+    r.kind = opt.kind;
+    r.particles = model.particles().size();
+    const auto scale = rve_scale(model, opt.wave_modulus);
+    r.mean_density = scale.mean_density, r.wave_speed = scale.wave_speed;
+
+    // Own the boundary: the packing walls back away slowly until free, go, and the RVE rests.
+    model.integrator().damping = damping::Local(opt.damping);
+    release_or_restore(model, opt.checkpoint, label, to_string(opt.kind),
+                       {.speed = 0.5 * opt.release_per_transit * r.wave_speed, .per_transit = opt.release_per_transit,
+                        .relax_ratio = opt.relax_ratio, .relax_max_steps = opt.relax_max_steps},
+                       r);
+    detail::TransverseRig<M> rig;
+    detail::build_boundary(model, opt, r, rig);
+    const auto& monitor = rig.monitor;
+    r.critical_dt = model.critical_time_step().dt;
+    model.set_time_step(opt.time_step_factor() * r.critical_dt, {0.8, true});
+
+    DamageColumns<M> damage(model);
+    StrainTriggers<M> maps(opt.maps_at, monitor.strain, opt.on_map, "maps_at strain");
+    StrainTriggers<M> frames(opt.frames_at, monitor.strain, opt.on_frame, "frames_at strain", opt.on_frame_restored);
+    std::vector<protocol::Loading<M>*> loadings{
+        rig.platens ? static_cast<protocol::Loading<M>*>(rig.platens.get()) : rig.edges.get(), &damage, &maps, &frames};
+    if (rig.servo) loadings.push_back(rig.servo.get());
+    if (rig.stress_columns) loadings.push_back(rig.stress_columns.get());
+    const double arm = std::min(opt.arm_strain, 0.5 * max_strain);
+    auto set_speed = [&rig](double v) { rig.set_speed(v); };
+    std::unique_ptr<RateControl<M>> rate;
+    if (opt.adaptive.enabled(opt.loading_rate())) {
+        rate = std::make_unique<RateControl<M>>(model, opt.adaptive, r.boundary_velocity, r.fast_velocity, set_speed,
+                                                monitor.strain, arm);
+        loadings.push_back(rate.get());
+    }
+    std::unique_ptr<DamageHold<M>> hold;
+    if (opt.hold.enabled) {
+        hold = std::make_unique<DamageHold<M>>(model, opt.hold, r.boundary_velocity, r.transit_time / model.dt(), set_speed);
+        loadings.push_back(hold.get());
+    }
+    if (opt.on_start) opt.on_start(model);
+    // The stop rule sees no stress before arm_strain: the reaction spike of the boundary's
+    // sudden start would otherwise pass for a peak that the curve then "drops" from.
+    auto stop_monitor = monitor;
+    stop_monitor.stress = [m = monitor, arm] { return m.strain() < arm ? 0.0 : m.stress(); };
+    protocol::Stage<M> st{.name = to_string(opt.kind), .monitor = stop_monitor,
+                          .stop = {.target_strain = max_strain, .stop_fraction = 1.0 - opt.final_drop}};
+    const std::int64_t step0 = model.step_count();
+    auto run = protocol::run_load_test(model, detail::transverse_load_options(opt, label, r, max_strain, monitor),
+                                       loadings, {st});
+    take_load_run(r, run);
+    r.target_reached = run.complete;
+    if (r.interrupted) return r;
+    detail::read_transverse(model, opt, label, run.stages.back(), damage.first_event(), arm, max_strain,
+                            opt.band_width > 0.0 ? opt.band_width : 2.0 * scale.mean_radius, step0, r);
     r.maps = maps.triggers();
-    r.first_event = damage.first_event();
     if (rate) r.rate_switch = rate->state();
     if (hold) {
         r.hold = hold->state();

@@ -1,8 +1,8 @@
 #pragma once
 // The packing walls of an RVE (make_rve keeps them) taken away before a test owns the boundary
-// (transverse_test.hpp): they back away slowly until they touch nothing (dropping their
-// locked-in stress at once is a shock that breaks interfaces), are removed, and the RVE is
-// relaxed to rest. The report (experiment/start_state.hpp's Preparation) numbers: walls
+// (the transverse tests, the loading paths): they back away slowly until they touch nothing
+// (dropping their locked-in stress at once is a shock that breaks interfaces), are removed, and
+// the RVE is relaxed to rest. The report (experiment/start_state.hpp's Preparation): walls
 // removed, release steps, relaxation steps, damage events; warnings for an RVE not at rest and
 // for damage during the release. Walls that still touch after 10 x relax_max_steps: an error.
 #include "crackle/core/error.hpp"
@@ -54,8 +54,7 @@ Preparation release_packing_walls(M& model, const WallRelease& opt, const std::s
     if (events > 0)
         out.warnings.push_back(fmt::format("[{}] {} damage events while the packing walls were released (locked-in "
                                            "packing stress); they are not counted in the test", label, events));
-    out.numbers = {static_cast<double>(walls), static_cast<double>(release_steps), static_cast<double>(relax_steps),
-                   static_cast<double>(events)};
+    out.walls = walls, out.release_steps = release_steps, out.relax_steps = relax_steps, out.events = events;
     return out;
 }
 
