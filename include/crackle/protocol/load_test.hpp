@@ -54,10 +54,9 @@ std::size_t removals(const M& m) {
 
 }  // namespace detail
 
+// Refuses options and stages that cannot run, by name, before anything moves.
 template <class M>
-LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::vector<Loading<M>*>& loadings,
-                             const std::vector<Stage<M>>& stages) {
-    const auto t_start = std::chrono::steady_clock::now();
+void validate_load_test(const M& model, const LoadTestOptions& opt, const std::vector<Stage<M>>& stages) {
     if (stages.empty()) throw InvalidArgument(fmt::format("{}: a load test needs at least one stage", opt.label));
     if (opt.record_every < 0) throw_invalid("load test record_every", static_cast<double>(opt.record_every), "must be >= 0");
     if (opt.records_per_stage < 1)
@@ -77,215 +76,265 @@ LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::ve
     if (!(model.dt() > 0.0))
         throw InvalidArgument(fmt::format("{}: no time step set; call set_time_step or use_critical_fraction after "
                                           "constructing the loadings (walls add stiffness)", opt.label));
-
     const auto& ck = opt.checkpoint;
     if (ck.every < 0) throw_invalid("checkpoint every (steps)", static_cast<double>(ck.every), "must be >= 0");
     if (ck.every > 0 && ck.file.empty())
         throw InvalidArgument(fmt::format("{}: checkpoint every {} steps, but no checkpoint file", opt.label, ck.every));
+}
 
-    // The step as the options set it, before a resume restores the checkpoint's: another dt
-    // factor or another stiffness behind the critical step shows here.
-    auto settings = opt.settings;
-    settings.push_back({"dt_s", model.dt()});
+namespace detail {
+// One run of the loop: the state a checkpoint holds (with the model and the records), and the
+// steps of a stage: begin, step until a stop rule, finish.
+template <class M>
+class LoadTestRun {
+public:
+    LoadTestRun(M& model, const LoadTestOptions& opt, const std::vector<Loading<M>*>& loadings,
+                const std::vector<Stage<M>>& stages)
+        : model_(model), opt_(opt), ck_(opt.checkpoint), loadings_(loadings), stages_(stages),
+          staged_(stages.size() > 1), step0_(model.step_count()), time0_(model.time()), removals0_(removals(model)) {
+        // The step as the options set it, before a resume restores the checkpoint's: another dt
+        // factor or another stiffness behind the critical step shows here.
+        settings_.push_back({"dt_s", model.dt()});
+    }
 
-    LoadTestResult res;
-    auto& table = res.records;
-    const bool staged = stages.size() > 1;
-    std::optional<io::CsvWriter> csv;
-    std::int64_t step0 = model.step_count();
-    double time0 = model.time();
-    std::uint64_t removals0 = detail::removals(model);
-    std::size_t stage_index = 0;
+    LoadTestResult run() {
+        bool resuming = false;
+        if (!ck_.resume_from.empty()) resume(), resuming = true;
+        if (!resuming) res_.complete = true;
+        for (; stage_index_ < stages_.size(); ++stage_index_) {
+            const bool resumed_here = std::exchange(resuming, false);  // its begin already ran
+            if (!resumed_here) begin_stage();
+            if (run_stage(resumed_here)) break;
+        }
+        res_.simulated_time = model_.time() - time0_;
+        res_.dt = model_.dt();
+        res_.critical_dt = model_.time_step_report().critical;
+        return std::move(res_);
+    }
+
+private:
     // Where the loop stands in a stage: with the model and the records, what a checkpoint holds.
     struct Position {
         std::int64_t s = 0, every = 0, limit = 0, shown = 0;
         int below = 0;
         StageResult sr;
-    } at;
-    auto save = [&] {
+    };
+
+    void save() {
         io::ByteWriter out;
         out.tag("load_test/3");  // 2: stage results carry the per-step peak; 3: run settings
-        out.put(opt.label);
-        out.put(static_cast<std::uint64_t>(settings.size()));
-        for (const auto& s : settings) out.put(s.name), out.put(s.value);
-        out.put(static_cast<std::uint64_t>(stages.size()));
-        for (const auto& st : stages) out.put(st.name);
-        out.put(step0), out.put(time0), out.put(removals0), out.put(static_cast<std::uint64_t>(stage_index));
-        out.put(at.s), out.put(at.every), out.put(at.limit), out.put(at.shown), out.put(at.below);
-        detail::put_stage(out, at.sr);
-        out.put(res.steps), out.put(res.complete), out.put(res.warnings);
-        out.put(static_cast<std::uint64_t>(res.stages.size()));
-        for (const auto& r : res.stages) detail::put_stage(out, r);
-        detail::put_records(out, table);
-        for (const auto* l : loadings) out.put(l->saved_state());
-        model.save_state(out);
-        io::write_checkpoint(ck.file, out);
-        ++res.checkpoints_written;
-    };
-    bool resuming = false;
-    if (!ck.resume_from.empty()) {
-        auto in = io::read_checkpoint(ck.resume_from);
+        out.put(opt_.label);
+        out.put(static_cast<std::uint64_t>(settings_.size()));
+        for (const auto& s : settings_) out.put(s.name), out.put(s.value);
+        out.put(static_cast<std::uint64_t>(stages_.size()));
+        for (const auto& st : stages_) out.put(st.name);
+        out.put(step0_), out.put(time0_), out.put(removals0_), out.put(static_cast<std::uint64_t>(stage_index_));
+        out.put(at_.s), out.put(at_.every), out.put(at_.limit), out.put(at_.shown), out.put(at_.below);
+        put_stage(out, at_.sr);
+        out.put(res_.steps), out.put(res_.complete), out.put(res_.warnings);
+        out.put(static_cast<std::uint64_t>(res_.stages.size()));
+        for (const auto& r : res_.stages) put_stage(out, r);
+        put_records(out, res_.records);
+        for (const auto* l : loadings_) out.put(l->saved_state());
+        model_.save_state(out);
+        io::write_checkpoint(ck_.file, out);
+        ++res_.checkpoints_written;
+    }
+
+    void resume() {
+        auto in = io::read_checkpoint(ck_.resume_from);
         const auto refuse = [&](std::string_view what) {
-            throw io::CheckpointError(
-                fmt::format("{}: {}; resume with the options the run started with", in.source(), what));
+            throw io::CheckpointError(fmt::format("{}: {}; resume with the options the run started with", in.source(), what));
         };
         in.expect_tag("load_test/3");
-        if (const auto l = in.take<std::string>(); l != opt.label) refuse(fmt::format("written by load test '{}'", l));
-        detail::check_settings(in, settings, refuse);
-        if (in.take<std::uint64_t>() != stages.size()) refuse("another number of stages");
-        for (const auto& st : stages)
+        if (const auto l = in.take<std::string>(); l != opt_.label) refuse(fmt::format("written by load test '{}'", l));
+        check_settings(in, settings_, refuse);
+        if (in.take<std::uint64_t>() != stages_.size()) refuse("another number of stages");
+        for (const auto& st : stages_)
             if (in.take<std::string>() != st.name) refuse(fmt::format("stage '{}' is not where it was", st.name));
-        in.get(step0), in.get(time0), in.get(removals0);
-        stage_index = static_cast<std::size_t>(in.take<std::uint64_t>());
-        if (stage_index >= stages.size()) refuse("its stage index is out of range");
-        in.get(at.s), in.get(at.every), in.get(at.limit), in.get(at.shown), in.get(at.below);
-        detail::get_stage(in, at.sr);
-        in.get(res.steps), in.get(res.complete), in.get(res.warnings);
-        res.stages.resize(static_cast<std::size_t>(in.take<std::uint64_t>()));
-        for (auto& r : res.stages) detail::get_stage(in, r);
-        detail::get_records(in, table);
-        for (auto* l : loadings) l->restore_saved_state(in.take<std::vector<double>>());
-        model.restore_state(in);
+        in.get(step0_), in.get(time0_), in.get(removals0_);
+        stage_index_ = static_cast<std::size_t>(in.take<std::uint64_t>());
+        if (stage_index_ >= stages_.size()) refuse("its stage index is out of range");
+        in.get(at_.s), in.get(at_.every), in.get(at_.limit), in.get(at_.shown), in.get(at_.below);
+        get_stage(in, at_.sr);
+        in.get(res_.steps), in.get(res_.complete), in.get(res_.warnings);
+        res_.stages.resize(static_cast<std::size_t>(in.take<std::uint64_t>()));
+        for (auto& r : res_.stages) get_stage(in, r);
+        get_records(in, res_.records);
+        for (auto* l : loadings_) l->restore_saved_state(in.take<std::vector<double>>());
+        model_.restore_state(in);
         in.expect_end();
-        if (table.empty() || at.every < 1) refuse("no records or no record cadence in it");
-        if (!opt.csv.empty()) {  // the file may hold rows past the checkpoint: write it again
-            csv.emplace(opt.csv, table.names());
-            for (std::size_t i = 0; i < table.size(); ++i) csv->row(std::span<const double>(table.row(i)));
+        if (res_.records.empty() || at_.every < 1) refuse("no records or no record cadence in it");
+        if (!opt_.csv.empty()) {  // the file may hold rows past the checkpoint: write it again
+            csv_.emplace(opt_.csv, res_.records.names());
+            for (std::size_t i = 0; i < res_.records.size(); ++i) csv_->row(std::span<const double>(res_.records.row(i)));
         }
-        res.resumed_from_step = model.step_count();
-        resuming = true;
+        res_.resumed_from_step = model_.step_count();
     }
-    auto take = [&] {
+
+    void take() {
+        auto& table = res_.records;
         auto row = table.new_row();
-        row.add("step", static_cast<double>(model.step_count() - step0));
-        row.add("time_s", model.time() - time0);
-        if (staged) row.add("stage", static_cast<double>(stage_index));
-        for (const auto* l : loadings) l->columns(model, row);
-        const double ke = measure::kinetic_energy(model), se = measure::strain_energy(model);
+        row.add("step", static_cast<double>(model_.step_count() - step0_));
+        row.add("time_s", model_.time() - time0_);
+        if (staged_) row.add("stage", static_cast<double>(stage_index_));
+        for (const auto* l : loadings_) l->columns(model_, row);
+        const double ke = measure::kinetic_energy(model_), se = measure::strain_energy(model_);
         row.add("kinetic_J", ke);
         row.add("strain_J", se);
         row.add("kinetic_over_strain", se > 0.0 ? ke / se : (ke > 0.0 ? std::numeric_limits<double>::infinity() : 0.0));
-        row.add("broken_pairs", static_cast<double>(detail::removals(model) - removals0));
+        row.add("broken_pairs", static_cast<double>(removals(model_) - removals0_));
         const bool first = table.empty();
         table.append(std::move(row));
-        if (first && !opt.csv.empty()) csv.emplace(opt.csv, table.names());
-        if (csv) csv->row(std::span<const double>(table.back()));
-    };
+        if (first && !opt_.csv.empty()) csv_.emplace(opt_.csv, table.names());
+        if (csv_) csv_->row(std::span<const double>(table.back()));
+    }
 
-    if (!resuming) res.complete = true;
-    for (; stage_index < stages.size(); ++stage_index) {
-        const auto& st = stages[stage_index];
+    // A stage's begin, its step estimate, record cadence and step limit.
+    void begin_stage() {
+        const auto& st = stages_[stage_index_];
         const auto& rule = st.stop;
-        const bool resumed_here = std::exchange(resuming, false);  // its begin already ran
+        const bool has_strain_target = std::isfinite(rule.target_strain);
+        if (st.begin) st.begin(model_);
+        at_ = Position{};
+        at_.sr.name = st.name;
+        if (has_strain_target && st.monitor.steps_to)
+            at_.sr.estimated_steps = checked_steps(st.monitor.steps_to(rule.target_strain, model_.dt()), opt_.step_limit,
+                                                   opt_.label, st.name);
+        at_.every = rule.record_every > 0 ? rule.record_every
+                    : opt_.record_every > 0 ? opt_.record_every
+                    : at_.sr.estimated_steps > 0 ? std::max<std::int64_t>(1, at_.sr.estimated_steps / opt_.records_per_stage)
+                                                 : 0;
+        if (at_.every == 0)
+            throw InvalidArgument(fmt::format("{}: stage '{}' has no strain target to pace its records by; set "
+                                              "stop.record_every or options.record_every", opt_.label, st.name));
+        at_.limit = rule.max_steps > 0 ? rule.max_steps
+                    : has_strain_target ? std::numeric_limits<std::int64_t>::max()
+                                        : static_cast<std::int64_t>(opt_.step_limit);
+        at_.shown = std::min(at_.sr.estimated_steps > 0 ? at_.sr.estimated_steps : at_.limit, at_.limit);
+    }
+
+    void report(const Stage<M>& st, bool finished, StopReason why) const {
+        if (!opt_.on_progress) return;
+        LoadProgress lp;
+        lp.label = opt_.label;
+        lp.stage = st.name;
+        lp.estimated_steps = at_.shown;
+        lp.step = at_.s;
+        lp.strain = st.monitor.strain();
+        lp.stress = st.monitor.stress();
+        const auto& table = res_.records;
+        lp.energy_ratio = table.at(table.size() - 1, "kinetic_over_strain");
+        lp.broken_pairs = static_cast<std::size_t>(table.at(table.size() - 1, "broken_pairs"));
+        lp.finished = finished;
+        lp.stop = why;
+        opt_.on_progress(lp);
+    }
+
+    void watch_step(const Stage<M>& st, double v) {  // every step: the strength is the largest stress carried
+        auto& sr = at_.sr;
+        if (v > sr.step_peak_stress)
+            sr.step_peak_stress = v, sr.step_peak_step = model_.step_count() - step0_,
+            sr.step_peak_strain = st.monitor.strain();
+    }
+    // At a record: its peak, and the post-peak count against it. (Below the record peak is
+    // below the per-step one too; the stop stays where it was before the per-step watch.)
+    void watch_record(const StopRule& rule, double v) {
+        auto& sr = at_.sr;
+        const std::size_t row = res_.records.size() - 1;
+        if (row == sr.first_record || v > sr.peak_stress) sr.peak_stress = v, sr.peak_record = row;
+        at_.below = (rule.stop_fraction > 0.0 && sr.peak_stress > 0.0 && v < rule.stop_fraction * sr.peak_stress)
+                        ? at_.below + 1 : 0;
+    }
+
+    // Steps the stage until a stop rule or a stop request; true when the run was interrupted.
+    bool run_stage(bool resumed_here) {
+        const auto& st = stages_[stage_index_];
+        const auto& rule = st.stop;
         const bool has_strain_target = std::isfinite(rule.target_strain);
         const bool has_stress_target = std::isfinite(rule.target_stress);
+        auto& sr = at_.sr;
         if (!resumed_here) {
-            if (st.begin) st.begin(model);
-            at = Position{};
-            at.sr.name = st.name;
-            if (has_strain_target && st.monitor.steps_to)
-                at.sr.estimated_steps = detail::checked_steps(st.monitor.steps_to(rule.target_strain, model.dt()),
-                                                              opt.step_limit, opt.label, st.name);
-            at.every = rule.record_every > 0 ? rule.record_every
-                       : opt.record_every > 0 ? opt.record_every
-                       : at.sr.estimated_steps > 0 ? std::max<std::int64_t>(1, at.sr.estimated_steps / opt.records_per_stage)
-                                                   : 0;
-            if (at.every == 0)
-                throw InvalidArgument(fmt::format("{}: stage '{}' has no strain target to pace its records by; set "
-                                                  "stop.record_every or options.record_every", opt.label, st.name));
-            at.limit = rule.max_steps > 0 ? rule.max_steps
-                       : has_strain_target ? std::numeric_limits<std::int64_t>::max()
-                                           : static_cast<std::int64_t>(opt.step_limit);
-            at.shown = std::min(at.sr.estimated_steps > 0 ? at.sr.estimated_steps : at.limit, at.limit);
-        }
-        auto& sr = at.sr;
-        auto& s = at.s;
-        auto& below = at.below;
-        const std::int64_t every = at.every, limit = at.limit;
-
-        LoadProgress lp;
-        lp.label = opt.label;
-        lp.stage = st.name;
-        lp.estimated_steps = at.shown;
-        auto report = [&](std::int64_t step, bool finished, StopReason why) {
-            if (!opt.on_progress) return;
-            lp.step = step;
-            lp.strain = st.monitor.strain();
-            lp.stress = st.monitor.stress();
-            lp.energy_ratio = table.at(table.size() - 1, "kinetic_over_strain");
-            lp.broken_pairs = static_cast<std::size_t>(table.at(table.size() - 1, "broken_pairs"));
-            lp.finished = finished;
-            lp.stop = why;
-            opt.on_progress(lp);
-        };
-
-        auto watch_step = [&](double v) {  // every step: the strength is the largest stress carried
-            if (v > sr.step_peak_stress)
-                sr.step_peak_stress = v, sr.step_peak_step = model.step_count() - step0,
-                sr.step_peak_strain = st.monitor.strain();
-        };
-        // At a record: its peak, and the post-peak count against it. (Below the record peak is
-        // below the per-step one too; the stop stays where it was before the per-step watch.)
-        auto watch = [&](double v) {
-            const std::size_t row = table.size() - 1;
-            if (row == sr.first_record || v > sr.peak_stress) sr.peak_stress = v, sr.peak_record = row;
-            below = (rule.stop_fraction > 0.0 && sr.peak_stress > 0.0 && v < rule.stop_fraction * sr.peak_stress)
-                        ? below + 1 : 0;
-        };
-        if (!resumed_here) {
-            if (stage_index == 0) take();
-            sr.first_record = table.size() - 1;
+            if (stage_index_ == 0) take();
+            sr.first_record = res_.records.size() - 1;
             const double v = st.monitor.stress();
-            watch_step(v), watch(v);
+            watch_step(st, v), watch_record(rule, v);
         }
         bool interrupted = false;
         for (;;) {
-            for (auto* l : loadings) l->before_step(model);
-            model.step();
-            ++s;
+            for (auto* l : loadings_) l->before_step(model_);
+            model_.step();
+            ++at_.s;
             const double v = st.monitor.stress();
-            watch_step(v);
+            watch_step(st, v);
             const bool at_target = has_strain_target && st.monitor.strain() >= rule.target_strain;
             const bool at_stress = has_stress_target && v >= rule.target_stress;
-            const bool at_limit = s >= limit;
-            if (s % every == 0 || at_target || at_stress || at_limit) {
+            const bool at_limit = at_.s >= at_.limit;
+            if (at_.s % at_.every == 0 || at_target || at_stress || at_limit) {
                 take();
-                watch(v);
-                report(s, false, StopReason::max_steps);
+                watch_record(rule, v);
+                report(st, false, StopReason::max_steps);
             }
-            if (below >= rule.post_peak_records) { sr.stop = StopReason::post_peak; break; }
+            if (at_.below >= rule.post_peak_records) { sr.stop = StopReason::post_peak; break; }
             if (at_target) { sr.stop = StopReason::target_strain; break; }
             if (at_stress) { sr.stop = StopReason::target_stress; break; }
             if (at_limit) { sr.stop = StopReason::max_steps; break; }
-            if (ck.stop_flag != nullptr && *ck.stop_flag != 0) { interrupted = true; break; }
-            if (ck.every > 0 && model.step_count() % ck.every == 0) save();
+            if (ck_.stop_flag != nullptr && *ck_.stop_flag != 0) { interrupted = true; break; }
+            if (ck_.every > 0 && model_.step_count() % ck_.every == 0) save();
         }
+        finish_stage(st, interrupted);
+        return interrupted;
+    }
+
+    void finish_stage(const Stage<M>& st, bool interrupted) {
+        auto& sr = at_.sr;
+        const std::int64_t s = at_.s;
         if (interrupted) {
-            if (!ck.file.empty()) save();
+            if (!ck_.file.empty()) save();
             sr.stop = StopReason::max_steps;
-            res.interrupted = true;
-            res.warnings.push_back(fmt::format("[{}] stage '{}' interrupted after {} steps (model step {}){}", opt.label,
-                                               st.name, s, model.step_count(),
-                                               ck.file.empty() ? std::string()
-                                                               : fmt::format("; state saved in {}", ck.file.string())));
+            res_.interrupted = true;
+            res_.warnings.push_back(fmt::format("[{}] stage '{}' interrupted after {} steps (model step {}){}", opt_.label,
+                                                st.name, s, model_.step_count(),
+                                                ck_.file.empty() ? std::string()
+                                                                 : fmt::format("; state saved in {}", ck_.file.string())));
         }
-        report(s, true, sr.stop);
+        report(st, true, sr.stop);
         sr.steps = s;
-        sr.last_record = table.size() - 1;
+        sr.last_record = res_.records.size() - 1;
         sr.target_reached = sr.stop != StopReason::max_steps;
         if (!sr.target_reached) {
-            res.complete = false;
+            res_.complete = false;
             if (!interrupted)
-                res.warnings.push_back(fmt::format("[{}] stage '{}' stopped at its step limit ({} steps) before "
-                                                   "reaching its target", opt.label, st.name, s));
+                res_.warnings.push_back(fmt::format("[{}] stage '{}' stopped at its step limit ({} steps) before "
+                                                    "reaching its target", opt_.label, st.name, s));
         }
-        res.steps += s;
-        res.stages.push_back(sr);
-        if (interrupted) break;
+        res_.steps += s;
+        res_.stages.push_back(sr);
     }
-    res.simulated_time = model.time() - time0;
-    res.dt = model.dt();
-    res.critical_dt = model.time_step_report().critical;
+
+    M& model_;
+    const LoadTestOptions& opt_;
+    const CheckpointOptions& ck_;
+    const std::vector<Loading<M>*>& loadings_;
+    const std::vector<Stage<M>>& stages_;
+    std::vector<RunSetting> settings_ = opt_.settings;
+    const bool staged_;
+    std::int64_t step0_;
+    double time0_;
+    std::uint64_t removals0_;
+    std::size_t stage_index_ = 0;
+    Position at_;
+    LoadTestResult res_;
+    std::optional<io::CsvWriter> csv_;
+};
+}  // namespace detail
+
+template <class M>
+LoadTestResult run_load_test(M& model, const LoadTestOptions& opt, const std::vector<Loading<M>*>& loadings,
+                             const std::vector<Stage<M>>& stages) {
+    const auto t_start = std::chrono::steady_clock::now();
+    validate_load_test(model, opt, stages);
+    auto res = detail::LoadTestRun<M>(model, opt, loadings, stages).run();
     res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
     return res;
 }
