@@ -1,10 +1,12 @@
 // The thread governor's choices, fed timings by hand (engine/thread_governor.hpp); that a
 // model's result does not depend on them is tests/test_core_lattice.cpp's.
 #include "crackle/engine/thread_governor.hpp"
+#include "crackle/engine/thread_tuning.hpp"
 
 #include <doctest/doctest.h>
 
 #include <functional>
+#include <cstdlib>
 #include <limits>
 
 using namespace crackle;
@@ -114,4 +116,27 @@ TEST_CASE("thread governor: bad settings are refused by name") {
     CHECK_THROWS_WITH_AS(ThreadGovernor({.slowdown = 0.5}), doctest::Contains("slowdown"), InvalidArgument);
     CHECK_THROWS_WITH_AS(ThreadGovernor({.prefer_fewer = nan}), doctest::Contains("prefer_fewer"), InvalidArgument);
     CHECK_NOTHROW(ThreadGovernor({.window_s = 0.0, .window_steps = 1, .first_hold_s = 0.0, .hold_s = 0.0}));
+}
+
+// The opt-out of engine/thread_tuning.hpp: off leaves every model on its own count. (On is not
+// started here: without OMP_WAIT_POLICY set it re-executes the program.)
+TEST_CASE("thread tuning: CRACKLE_THREAD_TUNING=off is the one opt-out") {
+    const auto before = default_thread_use();
+    ::unsetenv("CRACKLE_THREAD_TUNING");
+    CHECK(thread_tuning_from_environment() == ThreadTuning::on);
+    for (const char* off : {"off", "0", "fixed"}) {
+        ::setenv("CRACKLE_THREAD_TUNING", off, 1);
+        CHECK(thread_tuning_from_environment() == ThreadTuning::off);
+    }
+    ::setenv("CRACKLE_THREAD_TUNING", "on", 1);
+    CHECK(thread_tuning_from_environment() == ThreadTuning::on);
+    ::unsetenv("CRACKLE_THREAD_TUNING");
+    default_thread_use() = ThreadUse::fastest;
+    start_thread_tuning(2, ThreadTuning::off);
+    CHECK(default_thread_use() == ThreadUse::fixed);
+    if (std::getenv("OMP_WAIT_POLICY") != nullptr) {  // as ctest runs it: no re-exec
+        start_thread_tuning(2, ThreadTuning::on);
+        CHECK(default_thread_use() == ThreadUse::fastest);
+    }
+    default_thread_use() = before;
 }

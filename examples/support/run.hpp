@@ -7,9 +7,7 @@
 #include "checkpoint.hpp"
 #include "png.hpp"
 
-#include "crackle/engine/thread_governor.hpp"
-#include "crackle/engine/threads.hpp"
-#include "crackle/engine/wait_policy_start.hpp"
+#include "crackle/engine/thread_tuning.hpp"
 #include "crackle/io/run_folder.hpp"
 
 #include <CLI/CLI.hpp>
@@ -28,10 +26,6 @@
 
 namespace examples {
 
-// The wait policy for the machine's cores as the program starts, before any thread exists
-// (crackle::ensure_wait_policy re-executes the program once with it set).
-inline void ensure_wait_policy() { crackle::ensure_wait_policy(crackle::default_threads()); }
-
 // Thrown when a run finished its loop but not its job (no elastic window, target missed, ...).
 class RunFailed : public std::runtime_error {
 public:
@@ -42,10 +36,9 @@ public:
 // "<program>: error: ..." or "<program>: failed: ..." on stderr.
 template <class Fn>
 int run_main(int argc, char** argv, CLI::App& app, Fn&& run) {
-    ensure_wait_policy();
-    // The wait policy is fixed from here on; the governor makes up for it being the wrong one
-    // later (engine/thread_governor.hpp). --thread-use fixed turns it off.
-    crackle::default_thread_use() = crackle::ThreadUse::fastest;
+    // The wait policy and the governor (engine/thread_tuning.hpp); CRACKLE_THREAD_TUNING=off
+    // turns both off, --thread-use fixed the governor alone.
+    crackle::start_thread_tuning(crackle::default_threads());
     const std::string name = app.get_name().empty() ? "example" : app.get_name();
     try {
         const auto args = arguments_to_parse(argc, argv, app);  // --resume DIR: the run's own options
