@@ -149,146 +149,181 @@ inline std::vector<double> draw_radii(const FibreLayoutSpec& s, std::mt19937_64&
 
 }  // namespace detail
 
+namespace detail {
+// The placement of generate_fibre_layout: discs of the drawn radii grown from a fraction of
+// their size by Gauss-Seidel relaxation of overlaps (excluded radii: radius + min_gap / 2),
+// then stirred by Monte Carlo moves that keep every gap.
+class FibrePlacer {
+public:
+    FibrePlacer(const FibreLayoutSpec& s, std::vector<double> radius, std::mt19937_64& rng)
+        : s_(s), radius_(std::move(radius)), n_(static_cast<int>(radius_.size())), L_(s.box), per_(s.periodic),
+          rng_(rng), rho_(n_), x_(n_) {
+        double excluded = 0.0;
+        for (int i = 0; i < n_; ++i) {
+            rho_[i] = radius_[i] + 0.5 * s_.min_gap;
+            rho_max_ = std::max(rho_max_, rho_[i]);
+            rho_mean_ += rho_[i] / n_;
+            excluded += std::numbers::pi * rho_[i] * rho_[i] / (L_ * L_);
+        }
+        const double max_r = rho_max_ - 0.5 * s_.min_gap;
+        if ((per_ && 4.0 * rho_max_ > L_) || (!per_ && 2.0 * (max_r + s_.wall_gap) > L_))
+            throw InvalidArgument(fmt::format("invalid box = {}: too small for the largest fibre (radius {} after "
+                                              "scaling to the volume fraction)", L_, max_r));
+        lambda_ = std::min(1.0, std::sqrt(start_fraction / excluded));
+        for (int i = 0; i < n_; ++i)
+            for (int k = 0; k < 2; ++k) {
+                const double u = uniform01(rng_);
+                x_[i][k] = per_ ? u * L_ : wall_lo(i) + u * (L_ - 2.0 * wall_lo(i));
+            }
+    }
+
+    // Grows lambda to 1 until a sweep moves nothing; returns the sweeps it took.
+    int grow() {
+        CellGrid grid;
+        int since_change = 0;  // sweeps since lambda last changed
+        for (int sweep = 1;; ++sweep) {
+            if (sweep > s_.max_iterations) throw stuck();
+            bool moved = false;
+            for (int i = 0; i < n_; ++i) moved |= place(x_[i], i);
+            max_overlap_ = 0.0, pushes_ = 0;
+            grid.build(x_, L_, per_, 2.0 * lambda_ * rho_max_);
+            for (int i = 0; i < n_; ++i)  // i's cell may be stale after a push: see the stop test
+                grid.for_near(x_[i], [&](int j) { if (j > i) relax(i, j); });
+            // A sweep that moved nothing used exact cells, so its "no overlap" is a proof.
+            if (!moved && pushes_ == 0 && lambda_ == 1.0) return sweep;
+            const double before = lambda_;
+            if (max_overlap_ < calm_overlap * lambda_ * rho_mean_) lambda_ = std::min(1.0, lambda_ * (1.0 + growth));
+            since_change = (lambda_ != before) ? 0 : since_change + 1;
+            if (since_change > stall_sweeps) {  // Gauss-Seidel can lock a frustrated cluster (walls, corners)
+                shake();
+                since_change = 0;
+            }
+        }
+    }
+
+    // Step 4, stirring: returns the acceptance. The test is the same exact check as the relaxation's.
+    double stir() {
+        double step = 0.1 * rho_mean_;
+        long accepted = 0;
+        CellGrid grid;
+        grid.build(x_, L_, per_, 2.0 * rho_max_);
+        for (int sweep = 0; sweep < s_.stir_sweeps; ++sweep) {
+            long acc_here = 0;
+            for (int i = 0; i < n_; ++i) {
+                Vec<2> trial = x_[i];
+                for (int k = 0; k < 2; ++k) trial[k] += step * (2.0 * uniform01(rng_) - 1.0);
+                if (place(trial, i)) continue;  // beyond a wall: reject
+                bool ok = true;
+                grid.for_near(trial, [&](int j) { ok = ok && (j == i || !too_close(i, j, trial)); });
+                if (!ok) continue;
+                grid.move(i, x_[i], trial);
+                x_[i] = trial;
+                ++acc_here;
+            }
+            accepted += acc_here;
+            // Aim for about 40 % acceptance; steps beyond a mean radius gain nothing.
+            const double rate = static_cast<double>(acc_here) / n_;
+            step = std::min(rho_mean_, step * (rate > 0.4 ? 1.1 : 0.9));
+        }
+        return s_.stir_sweeps > 0 ? static_cast<double>(accepted) / (double(n_) * s_.stir_sweeps) : 0.0;
+    }
+
+    std::vector<Fibre> fibres() const {
+        std::vector<Fibre> f(n_);
+        for (int i = 0; i < n_; ++i) f[i] = Fibre{x_[i], radius_[i]};
+        return f;
+    }
+
+private:
+    // Growth schedule: tuned on the 63 um box; cheap to make gentler, costly to make greedy.
+    static constexpr double start_fraction = 0.2;   // excluded-area fraction at the first sweep
+    static constexpr double growth = 0.005;         // lambda *= 1 + growth after a calm sweep
+    static constexpr double calm_overlap = 0.02;    // "calm": largest overlap < this x mean rho
+    static constexpr double push_margin = 1e-4;     // separate a little past contact: finite convergence
+    static constexpr int stall_sweeps = 200;        // sweeps without growth or success before a shake
+    static constexpr double shake_shrink = 0.98;    // a shake shrinks lambda by this and kicks all centres
+    static constexpr double shake_kick = 0.1;       // by up to this x mean rho, to unjam a locked cluster
+
+    double wall_lo(int i) const { return lambda_ * (radius_[i] + s_.wall_gap); }
+
+    bool place(Vec<2>& p, int i) const {  // wrap or clamp p for fibre i; true if clamped
+        bool clamped = false;
+        for (int k = 0; k < 2; ++k) {
+            if (per_) { p[k] = wrap(p[k], L_); continue; }
+            const double c = std::clamp(p[k], wall_lo(i), L_ - wall_lo(i));
+            clamped |= (c != p[k]);
+            p[k] = c;
+        }
+        return clamped;
+    }
+
+    bool too_close(int i, int j, const Vec<2>& xi) const {
+        const double contact = lambda_ * (rho_[i] + rho_[j]);
+        return separation(xi, x_[j], L_, per_).squaredNorm() < contact * contact;
+    }
+
+    void relax(int i, int j) {
+        const Vec<2> d = separation(x_[i], x_[j], L_, per_);
+        const double contact = lambda_ * (rho_[i] + rho_[j]);
+        if (d.squaredNorm() >= contact * contact) return;
+        const double dist = d.norm();
+        Vec<2> e;
+        if (dist > 0.0) e = d / dist;
+        else {  // coincident centres: any direction will do, drawn so the seed fixes it
+            const double a = 2.0 * std::numbers::pi * uniform01(rng_);
+            e = Vec<2>(std::cos(a), std::sin(a));
+        }
+        const double push = 0.5 * (contact * (1.0 + push_margin) - dist);
+        x_[i] -= push * e;
+        x_[j] += push * e;
+        place(x_[i], i);
+        place(x_[j], j);
+        max_overlap_ = std::max(max_overlap_, contact - dist);
+        ++pushes_;
+    }
+
+    void shake() {
+        lambda_ *= shake_shrink;
+        for (int i = 0; i < n_; ++i) {
+            const double a = 2.0 * std::numbers::pi * uniform01(rng_);
+            const double m = shake_kick * rho_mean_ * lambda_ * uniform01(rng_);
+            x_[i] += m * Vec<2>(std::cos(a), std::sin(a));
+        }
+    }
+
+    IterationLimitError stuck() const {
+        return IterationLimitError(fmt::format(
+            "generate_fibre_layout: no gap-respecting layout after max_iterations = {} sweeps "
+            "({} fibres, volume_fraction {}, min_gap {}, box {}, {}); reached {:.4f} of full size with "
+            "largest overlap {:.3g} m; raise max_iterations, lower volume_fraction / min_gap, or try "
+            "another seed (wall-bounded boxes a few fibres wide are the hardest)",
+            s_.max_iterations, n_, s_.volume_fraction, s_.min_gap, L_, per_ ? "periodic" : "walls", lambda_,
+            max_overlap_));
+    }
+
+    const FibreLayoutSpec& s_;
+    std::vector<double> radius_;
+    int n_;
+    double L_;
+    bool per_;
+    std::mt19937_64& rng_;
+    std::vector<double> rho_;  // excluded-disc radii
+    double rho_max_ = 0.0, rho_mean_ = 0.0, lambda_ = 0.0, max_overlap_ = 0.0;
+    long pushes_ = 0;
+    std::vector<Vec<2>> x_;
+};
+}  // namespace detail
+
 inline FibreLayout generate_fibre_layout(const FibreLayoutSpec& s) {
     detail::validate(s);
     std::mt19937_64 rng(s.seed);
     FibreLayout out;
     out.box = s.box;
     out.periodic = s.periodic;
-    const std::vector<double> radius = detail::draw_radii(s, rng, out.diameter_scale);
-    const int n = static_cast<int>(radius.size());
-    const double L = s.box;
-    const bool per = s.periodic;
-
-    std::vector<double> rho(n);  // excluded-disc radii
-    double rho_max = 0.0, rho_mean = 0.0, excluded = 0.0;
-    for (int i = 0; i < n; ++i) {
-        rho[i] = radius[i] + 0.5 * s.min_gap;
-        rho_max = std::max(rho_max, rho[i]);
-        rho_mean += rho[i] / n;
-        excluded += std::numbers::pi * rho[i] * rho[i] / (L * L);
-    }
-    const double max_r = rho_max - 0.5 * s.min_gap;
-    if ((per && 4.0 * rho_max > L) || (!per && 2.0 * (max_r + s.wall_gap) > L))
-        throw InvalidArgument(fmt::format("invalid box = {}: too small for the largest fibre (radius {} after "
-                                          "scaling to the volume fraction)", L, max_r));
-
-    // Growth schedule: tuned on the 63 um box; cheap to make gentler, costly to make greedy.
-    constexpr double start_fraction = 0.2;   // excluded-area fraction at the first sweep
-    constexpr double growth = 0.005;         // lambda *= 1 + growth after a calm sweep
-    constexpr double calm_overlap = 0.02;    // "calm": largest overlap < this x mean rho
-    constexpr double push_margin = 1e-4;     // separate a little past contact: finite convergence
-    constexpr int stall_sweeps = 200;        // sweeps without growth or success before a shake
-    constexpr double shake_shrink = 0.98;    // a shake shrinks lambda by this and kicks all centres
-    constexpr double shake_kick = 0.1;       // by up to this x mean rho, to unjam a locked cluster
-    double lambda = std::min(1.0, std::sqrt(start_fraction / excluded));
-
-    std::vector<Vec<2>> x(n);
-    auto wall_lo = [&](int i) { return lambda * (radius[i] + s.wall_gap); };
-    auto place = [&](Vec<2>& p, int i) -> bool {  // wrap or clamp p for fibre i; true if clamped
-        bool clamped = false;
-        for (int k = 0; k < 2; ++k) {
-            if (per) { p[k] = detail::wrap(p[k], L); continue; }
-            const double c = std::clamp(p[k], wall_lo(i), L - wall_lo(i));
-            clamped |= (c != p[k]);
-            p[k] = c;
-        }
-        return clamped;
-    };
-    for (int i = 0; i < n; ++i)
-        for (int k = 0; k < 2; ++k) {
-            const double u = detail::uniform01(rng);
-            x[i][k] = per ? u * L : wall_lo(i) + u * (L - 2.0 * wall_lo(i));
-        }
-    auto too_close = [&](int i, int j, const Vec<2>& xi) {
-        const double contact = lambda * (rho[i] + rho[j]);
-        return detail::separation(xi, x[j], L, per).squaredNorm() < contact * contact;
-    };
-
-    double max_overlap = 0.0;
-    long pushes = 0;
-    auto relax = [&](int i, int j) {
-        const Vec<2> d = detail::separation(x[i], x[j], L, per);
-        const double contact = lambda * (rho[i] + rho[j]);
-        if (d.squaredNorm() >= contact * contact) return;
-        const double dist = d.norm();
-        Vec<2> e;
-        if (dist > 0.0) e = d / dist;
-        else {  // coincident centres: any direction will do, drawn so the seed fixes it
-            const double a = 2.0 * std::numbers::pi * detail::uniform01(rng);
-            e = Vec<2>(std::cos(a), std::sin(a));
-        }
-        const double push = 0.5 * (contact * (1.0 + push_margin) - dist);
-        x[i] -= push * e;
-        x[j] += push * e;
-        place(x[i], i);
-        place(x[j], j);
-        max_overlap = std::max(max_overlap, contact - dist);
-        ++pushes;
-    };
-
-    detail::CellGrid grid;
-    int since_change = 0;  // sweeps since lambda last changed
-    for (int sweep = 1;; ++sweep) {
-        if (sweep > s.max_iterations)
-            throw IterationLimitError(fmt::format(
-                "generate_fibre_layout: no gap-respecting layout after max_iterations = {} sweeps "
-                "({} fibres, volume_fraction {}, min_gap {}, box {}, {}); reached {:.4f} of full size with "
-                "largest overlap {:.3g} m; raise max_iterations, lower volume_fraction / min_gap, or try "
-                "another seed (wall-bounded boxes a few fibres wide are the hardest)",
-                s.max_iterations, n, s.volume_fraction, s.min_gap, L, per ? "periodic" : "walls", lambda,
-                max_overlap));
-        bool moved = false;
-        for (int i = 0; i < n; ++i) moved |= place(x[i], i);
-        max_overlap = 0.0, pushes = 0;
-        grid.build(x, L, per, 2.0 * lambda * rho_max);
-        for (int i = 0; i < n; ++i)  // i's cell may be stale after a push: see the stop test
-            grid.for_near(x[i], [&](int j) { if (j > i) relax(i, j); });
-        // A sweep that moved nothing used exact cells, so its "no overlap" is a proof.
-        if (!moved && pushes == 0 && lambda == 1.0) {
-            out.iterations = sweep;
-            break;
-        }
-        const double before = lambda;
-        if (max_overlap < calm_overlap * lambda * rho_mean) lambda = std::min(1.0, lambda * (1.0 + growth));
-        since_change = (lambda != before) ? 0 : since_change + 1;
-        if (since_change > stall_sweeps) {  // Gauss-Seidel can lock a frustrated cluster (walls, corners)
-            lambda *= shake_shrink;
-            for (int i = 0; i < n; ++i) {
-                const double a = 2.0 * std::numbers::pi * detail::uniform01(rng);
-                const double m = shake_kick * rho_mean * lambda * detail::uniform01(rng);
-                x[i] += m * Vec<2>(std::cos(a), std::sin(a));
-            }
-            since_change = 0;
-        }
-    }
-
-    // Step 4, stirring. The acceptance test is the same exact check as the relaxation's.
-    double step = 0.1 * rho_mean;
-    long accepted = 0;
-    grid.build(x, L, per, 2.0 * rho_max);
-    for (int sweep = 0; sweep < s.stir_sweeps; ++sweep) {
-        long acc_here = 0;
-        for (int i = 0; i < n; ++i) {
-            Vec<2> trial = x[i];
-            for (int k = 0; k < 2; ++k) trial[k] += step * (2.0 * detail::uniform01(rng) - 1.0);
-            if (place(trial, i)) continue;  // beyond a wall: reject
-            bool ok = true;
-            grid.for_near(trial, [&](int j) { ok = ok && (j == i || !too_close(i, j, trial)); });
-            if (!ok) continue;
-            grid.move(i, x[i], trial);
-            x[i] = trial;
-            ++acc_here;
-        }
-        accepted += acc_here;
-        // Aim for about 40 % acceptance; steps beyond a mean radius gain nothing.
-        const double rate = static_cast<double>(acc_here) / n;
-        step = std::min(rho_mean, step * (rate > 0.4 ? 1.1 : 0.9));
-    }
-    out.stir_acceptance = s.stir_sweeps > 0 ? static_cast<double>(accepted) / (double(n) * s.stir_sweeps) : 0.0;
-
-    out.fibres.resize(n);
-    for (int i = 0; i < n; ++i) out.fibres[i] = Fibre{x[i], radius[i]};
+    detail::FibrePlacer placer(s, detail::draw_radii(s, rng, out.diameter_scale), rng);
+    out.iterations = placer.grow();
+    out.stir_acceptance = placer.stir();
+    out.fibres = placer.fibres();
     out.min_gap_found = min_surface_gap(out);
     return out;
 }
