@@ -138,71 +138,81 @@ inline void check_overlaps(const Packing& p, const std::vector<std::size_t>& row
 }
 }  // namespace detail
 
-// Parses a packing file's text; `source` names it in errors. Metadata (all keys, as written)
-// goes to `metadata` if given.
-inline Packing parse_packing_csv(std::string_view text, std::string_view source = "<text>",
-                                 PackingMetadata* metadata = nullptr, const PackingReadOptions& options = {}) {
-    require_non_negative("packing max_overlap", options.max_overlap);
-    Packing p;
-    std::vector<std::size_t> row_line;  // file line of each particle
-    PackingMetadata meta;
-    std::size_t line_no = 0, expected = 0;
-    bool tag = false, header = false, have_w = false, have_h = false, have_n = false;
-    auto fail = [&](std::string_view why) -> void { throw PackingFileError(source, line_no, why); };
-    auto number = [&](std::string_view key, std::string_view v, double& out) {
-        if (!detail::parse_double(v, out) || !std::isfinite(out))
-            fail(fmt::format("'{}' must be a finite number, got '{}'", key, v));
-    };
-    std::size_t pos = 0;
-    while (pos < text.size()) {
-        std::size_t end = text.find('\n', pos);
-        if (end == std::string_view::npos) end = text.size();
-        const std::string_view line = detail::trim(text.substr(pos, end - pos));
-        pos = end + 1;
-        ++line_no;
-        if (!tag) {
+namespace detail {
+// parse_packing_csv's reader: the format tag, the metadata comments, the column header and the
+// rows, each line by the function for what it is; errors name the source, the line and the column.
+class PackingCsvParser {
+public:
+    explicit PackingCsvParser(std::string_view source) : source_(source) {}
+
+    void line(std::string_view line) {
+        ++line_no_;
+        if (!tag_) {
             if (line != packing_format_tag)
                 fail(fmt::format("not a crackle packing file: the first line must be '{}'", packing_format_tag));
-            tag = true;
-            continue;
+            tag_ = true;
+            return;
         }
-        if (line.empty()) continue;
+        if (line.empty()) return;
         if (line.front() == '#') {
-            if (header) continue;  // comments after the header carry no metadata
-            const std::string_view body = detail::trim(line.substr(1));
-            const auto colon = body.find(':');
-            if (colon == std::string_view::npos) continue;
-            const std::string_view key = body.substr(0, colon), value = detail::trim(body.substr(colon + 1));
-            if (key.empty() || key.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string_view::npos)
-                continue;  // a free comment that happens to contain ':'
-            meta.emplace_back(std::string(key), std::string(value));
-            double v = 0.0;
-            if (key == "width_m" || key == "height_m") {
-                number(key, value, v);
-                if (!(v > 0.0)) fail(fmt::format("'{}' must be > 0, got {}", key, v));
-                (key == "width_m" ? p.width : p.height) = v;
-                (key == "width_m" ? have_w : have_h) = true;
-            } else if (key == "particles") {
-                number(key, value, v);
-                if (!(v >= 0.0) || v != std::floor(v) || v > 4e9) fail(fmt::format("'particles' must be a count, got '{}'", value));
-                expected = static_cast<std::size_t>(v);
-                have_n = true;
-            } else if (key == "seed") {
-                const auto [e, ec] = std::from_chars(value.data(), value.data() + value.size(), p.seed);
-                if (ec != std::errc() || e != value.data() + value.size())
-                    fail(fmt::format("'seed' must be an unsigned integer, got '{}'", value));
-            }
-            continue;
+            if (!header_) metadata(line);  // comments after the header carry no metadata
+            return;
         }
-        if (!header) {
-            if (line != packing_columns)
-                fail(fmt::format("expected the column header '{}', got '{}'", packing_columns, line));
-            for (auto [ok, key] : {std::pair{have_w, "width_m"}, {have_h, "height_m"}, {have_n, "particles"}})
-                if (!ok) fail(fmt::format("missing '# {}: ...' before the column header", key));
-            header = true;
-            p.position.reserve(expected), p.radius.reserve(expected), p.phase.reserve(expected);
-            continue;
+        if (!header_) column_header(line);
+        else row(line);
+    }
+
+    Packing finish(const PackingReadOptions& options, PackingMetadata* metadata) {
+        if (!tag_) throw PackingFileError(source_, 0, "empty file: not a crackle packing file");
+        if (!header_) throw PackingFileError(source_, line_no_, fmt::format("no column header '{}'", packing_columns));
+        if (p_.size() != expected_)
+            throw PackingFileError(source_, line_no_, fmt::format("{} particle rows but 'particles: {}'", p_.size(), expected_));
+        check_overlaps(p_, row_line_, source_, options.max_overlap);
+        if (metadata) *metadata = std::move(meta_);
+        return std::move(p_);
+    }
+
+private:
+    [[noreturn]] void fail(std::string_view why) const { throw PackingFileError(source_, line_no_, why); }
+    void number(std::string_view key, std::string_view v, double& out) const {
+        if (!parse_double(v, out) || !std::isfinite(out)) fail(fmt::format("'{}' must be a finite number, got '{}'", key, v));
+    }
+
+    void metadata(std::string_view line) {
+        const std::string_view body = trim(line.substr(1));
+        const auto colon = body.find(':');
+        if (colon == std::string_view::npos) return;
+        const std::string_view key = body.substr(0, colon), value = trim(body.substr(colon + 1));
+        if (key.empty() || key.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string_view::npos)
+            return;  // a free comment that happens to contain ':'
+        meta_.emplace_back(std::string(key), std::string(value));
+        double v = 0.0;
+        if (key == "width_m" || key == "height_m") {
+            number(key, value, v);
+            if (!(v > 0.0)) fail(fmt::format("'{}' must be > 0, got {}", key, v));
+            (key == "width_m" ? p_.width : p_.height) = v;
+            (key == "width_m" ? have_w_ : have_h_) = true;
+        } else if (key == "particles") {
+            number(key, value, v);
+            if (!(v >= 0.0) || v != std::floor(v) || v > 4e9) fail(fmt::format("'particles' must be a count, got '{}'", value));
+            expected_ = static_cast<std::size_t>(v);
+            have_n_ = true;
+        } else if (key == "seed") {
+            const auto [e, ec] = std::from_chars(value.data(), value.data() + value.size(), p_.seed);
+            if (ec != std::errc() || e != value.data() + value.size())
+                fail(fmt::format("'seed' must be an unsigned integer, got '{}'", value));
         }
+    }
+
+    void column_header(std::string_view line) {
+        if (line != packing_columns) fail(fmt::format("expected the column header '{}', got '{}'", packing_columns, line));
+        for (auto [ok, key] : {std::pair{have_w_, "width_m"}, {have_h_, "height_m"}, {have_n_, "particles"}})
+            if (!ok) fail(fmt::format("missing '# {}: ...' before the column header", key));
+        header_ = true;
+        p_.position.reserve(expected_), p_.radius.reserve(expected_), p_.phase.reserve(expected_);
+    }
+
+    void row(std::string_view line) {
         std::string_view f[4];
         std::size_t col[4] = {1, 1, 1, 1};
         std::size_t start = 0, count = 0;
@@ -216,28 +226,45 @@ inline Packing parse_packing_csv(std::string_view text, std::string_view source 
         double x = 0, y = 0, r = 0, ph = 0;
         const char* names[] = {"x_m", "y_m", "radius_m", "phase"};
         double* out[] = {&x, &y, &r, &ph};
-        auto fail_at = [&](int k, std::string_view why) { throw PackingFileError(source, line_no, col[k], why); };
+        auto fail_at = [&](int k, std::string_view why) { throw PackingFileError(source_, line_no_, col[k], why); };
         for (int k = 0; k < 4; ++k)
-            if (!detail::parse_double(f[k], *out[k]) || !std::isfinite(*out[k]))
-                fail_at(k, fmt::format("{} must be a finite number, got '{}'", names[k], detail::trim(f[k])));
+            if (!parse_double(f[k], *out[k]) || !std::isfinite(*out[k]))
+                fail_at(k, fmt::format("{} must be a finite number, got '{}'", names[k], trim(f[k])));
         if (!(r > 0.0)) fail_at(2, fmt::format("radius_m must be > 0, got {}", r));
         if (ph != std::floor(ph) || ph < 0 || ph > 65535) fail_at(3, fmt::format("phase must be an integer 0-65535, got {}", ph));
-        if (x < 0.0 || x > p.width || y < 0.0 || y > p.height)
-            fail_at(x < 0.0 || x > p.width ? 0 : 1,
-                    fmt::format("centre ({}, {}) lies outside the box [0, {}] x [0, {}]", x, y, p.width, p.height));
-        if (p.size() == expected) fail(fmt::format("more rows than 'particles: {}'", expected));
-        p.position.emplace_back(x, y);
-        p.radius.push_back(r);
-        p.phase.push_back(static_cast<std::uint16_t>(ph));
-        row_line.push_back(line_no);
+        if (x < 0.0 || x > p_.width || y < 0.0 || y > p_.height)
+            fail_at(x < 0.0 || x > p_.width ? 0 : 1,
+                    fmt::format("centre ({}, {}) lies outside the box [0, {}] x [0, {}]", x, y, p_.width, p_.height));
+        if (p_.size() == expected_) fail(fmt::format("more rows than 'particles: {}'", expected_));
+        p_.position.emplace_back(x, y);
+        p_.radius.push_back(r);
+        p_.phase.push_back(static_cast<std::uint16_t>(ph));
+        row_line_.push_back(line_no_);
     }
-    if (!tag) throw PackingFileError(source, 0, "empty file: not a crackle packing file");
-    if (!header) throw PackingFileError(source, line_no, fmt::format("no column header '{}'", packing_columns));
-    if (p.size() != expected)
-        throw PackingFileError(source, line_no, fmt::format("{} particle rows but 'particles: {}'", p.size(), expected));
-    detail::check_overlaps(p, row_line, source, options.max_overlap);
-    if (metadata) *metadata = std::move(meta);
-    return p;
+
+    std::string_view source_;
+    Packing p_;
+    std::vector<std::size_t> row_line_;  // file line of each particle
+    PackingMetadata meta_;
+    std::size_t line_no_ = 0, expected_ = 0;
+    bool tag_ = false, header_ = false, have_w_ = false, have_h_ = false, have_n_ = false;
+};
+}  // namespace detail
+
+// Parses a packing file's text; `source` names it in errors. Metadata (all keys, as written)
+// goes to `metadata` if given.
+inline Packing parse_packing_csv(std::string_view text, std::string_view source = "<text>",
+                                 PackingMetadata* metadata = nullptr, const PackingReadOptions& options = {}) {
+    require_non_negative("packing max_overlap", options.max_overlap);
+    detail::PackingCsvParser parser(source);
+    std::size_t pos = 0;
+    while (pos < text.size()) {
+        std::size_t end = text.find('\n', pos);
+        if (end == std::string_view::npos) end = text.size();
+        parser.line(detail::trim(text.substr(pos, end - pos)));
+        pos = end + 1;
+    }
+    return parser.finish(options, metadata);
 }
 
 inline Packing read_packing_csv(const std::filesystem::path& path, PackingMetadata* metadata = nullptr,
