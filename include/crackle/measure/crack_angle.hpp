@@ -112,6 +112,99 @@ inline double fold_180(double a) {
     double r = std::fmod(a, 180.0);
     return r < 0.0 ? r + 180.0 : r;
 }
+
+// The points with a weight > 0, and the weights' sum and sum of squares.
+struct WeightedPoints {
+    std::vector<Vec<2>> x;
+    std::vector<double> w;
+    double total = 0.0, total_sq = 0.0;
+};
+
+inline WeightedPoints weighted_points(std::span<const Vec<2>> points, std::span<const double> weights) {
+    if (!weights.empty() && weights.size() != points.size())
+        throw InvalidArgument(fmt::format("crack_angle: {} weights for {} points (give one per point, or none)",
+                                          weights.size(), points.size()));
+    WeightedPoints out;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        if (!points[i].allFinite())
+            throw InvalidArgument(fmt::format("crack_angle: point {} = ({}, {}) is not finite", i, points[i].x(),
+                                              points[i].y()));
+        const double wi = weights.empty() ? 1.0 : weights[i];
+        if (!(wi >= 0.0) || !std::isfinite(wi))
+            throw InvalidArgument(fmt::format("crack_angle: weight {} = {} must be a finite number >= 0", i, wi));
+        if (wi == 0.0) continue;
+        out.x.push_back(points[i]), out.w.push_back(wi);
+        out.total += wi, out.total_sq += wi * wi;
+    }
+    return out;
+}
+
+// The domain the band is measured in: opt.domain, or the points' bounding box (widened by the
+// band width where the points are collinear).
+inline Box<2> crack_domain(const std::vector<Vec<2>>& x, const CrackAngleOptions& opt) {
+    Box<2> box = opt.domain ? *opt.domain : bounding_box<2>(x);
+    if (!(box.hi.array() > box.lo.array()).all() || !box.lo.allFinite() || !box.hi.allFinite()) {
+        if (opt.domain)
+            throw InvalidArgument(fmt::format("crack_angle: domain [{}, {}] x [{}, {}] has no area", box.lo.x(),
+                                              box.hi.x(), box.lo.y(), box.hi.y()));
+        box.lo.array() -= opt.band_width, box.hi.array() += opt.band_width;  // collinear events
+    }
+    return box;
+}
+
+// The band line: direction g (radians from +x) and offset of its normal from the centre.
+struct BandLine {
+    double g = 0.0, offset = 0.0;
+};
+
+// The coarse search: the best strip over directions coarse_step_deg apart.
+inline BandLine coarse_band(const WeightedPoints& pts, const Vec<2>& centre, const Vec<2>& half,
+                            const CrackAngleOptions& opt) {
+    const auto& x = pts.x;
+    std::vector<std::pair<double, double>> proj(x.size());
+    auto strip_at = [&](double g) {
+        const Vec<2> n(-std::sin(g), std::cos(g));
+        for (std::size_t i = 0; i < x.size(); ++i) proj[i] = {(x[i] - centre).dot(n), pts.w[i]};
+        std::sort(proj.begin(), proj.end());
+        return best_strip(proj, opt.band_width, pts.total, StripShare(half.x(), half.y(), n));
+    };
+    const double deg = std::numbers::pi / 180.0, axis = opt.axis_deg * deg;
+    const int steps = static_cast<int>(std::ceil(180.0 / opt.coarse_step_deg));
+    double g_best = axis;
+    Strip best;
+    for (int k = 0; k < steps; ++k) {
+        const double g = axis + std::numbers::pi * k / steps;
+        const auto s = strip_at(g);
+        if (s.excess > best.excess) best = s, g_best = g;
+    }
+    return {g_best, best.lo + 0.5 * opt.band_width};  // the strip's centre line
+}
+
+// Refinement passes: the principal axis of the points in the band, and the band through their mean.
+inline BandLine refine_band(const WeightedPoints& pts, const Vec<2>& centre, BandLine line,
+                            const CrackAngleOptions& opt) {
+    const auto& x = pts.x;
+    const auto& w = pts.w;
+    for (int pass = 0; pass < opt.refine_passes; ++pass) {
+        const Vec<2> n(-std::sin(line.g), std::cos(line.g));
+        double sw = 0.0;
+        Vec<2> mean = Vec<2>::Zero();
+        for (std::size_t i = 0; i < x.size(); ++i)
+            if (std::abs((x[i] - centre).dot(n) - line.offset) <= 0.5 * opt.band_width) sw += w[i], mean += w[i] * x[i];
+        if (sw == 0.0) break;
+        mean /= sw;
+        double cxx = 0.0, cyy = 0.0, cxy = 0.0;
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            if (std::abs((x[i] - centre).dot(n) - line.offset) > 0.5 * opt.band_width) continue;
+            const Vec<2> d = x[i] - mean;
+            cxx += w[i] * d.x() * d.x(), cyy += w[i] * d.y() * d.y(), cxy += w[i] * d.x() * d.y();
+        }
+        if (cxx + cyy == 0.0) break;  // a single point: no direction to fit
+        line.g = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
+        line.offset = (mean - centre).dot(Vec<2>(-std::sin(line.g), std::cos(line.g)));
+    }
+    return line;
+}
 }  // namespace detail
 
 // weights: empty (all 1) or one per point, finite and >= 0.
@@ -121,88 +214,31 @@ inline CrackAngleResult crack_angle(std::span<const Vec<2>> points, std::span<co
     require_finite("CrackAngleOptions.axis_deg", opt.axis_deg);
     require_in_range("CrackAngleOptions.coarse_step_deg", opt.coarse_step_deg, 0.01, 10.0);
     if (opt.refine_passes < 0) throw_invalid("CrackAngleOptions.refine_passes", opt.refine_passes, "must be >= 0");
-    if (!weights.empty() && weights.size() != points.size())
-        throw InvalidArgument(fmt::format("crack_angle: {} weights for {} points (give one per point, or none)",
-                                          weights.size(), points.size()));
-    std::vector<Vec<2>> x;
-    std::vector<double> w;
-    double total = 0.0, total_sq = 0.0;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-        if (!points[i].allFinite())
-            throw InvalidArgument(fmt::format("crack_angle: point {} = ({}, {}) is not finite", i, points[i].x(),
-                                              points[i].y()));
-        const double wi = weights.empty() ? 1.0 : weights[i];
-        if (!(wi >= 0.0) || !std::isfinite(wi))
-            throw InvalidArgument(fmt::format("crack_angle: weight {} = {} must be a finite number >= 0", i, wi));
-        if (wi == 0.0) continue;
-        x.push_back(points[i]), w.push_back(wi);
-        total += wi, total_sq += wi * wi;
-    }
+    const auto pts = detail::weighted_points(points, weights);
+    const auto& x = pts.x;
     CrackAngleResult r;
     r.points = x.size();
     if (x.empty()) return r;
-
-    Box<2> box = opt.domain ? *opt.domain : bounding_box<2>(x);
-    if (!(box.hi.array() > box.lo.array()).all() || !box.lo.allFinite() || !box.hi.allFinite()) {
-        if (opt.domain)
-            throw InvalidArgument(fmt::format("crack_angle: domain [{}, {}] x [{}, {}] has no area", box.lo.x(),
-                                              box.hi.x(), box.lo.y(), box.hi.y()));
-        box.lo.array() -= opt.band_width, box.hi.array() += opt.band_width;  // collinear events
-    }
+    const Box<2> box = detail::crack_domain(x, opt);
     const Vec<2> centre = 0.5 * (box.lo + box.hi), half = 0.5 * box.extent();
-
-    // Best strip for a band direction given as a global angle (radians from +x).
-    std::vector<std::pair<double, double>> proj(x.size());
-    auto strip_at = [&](double g) {
-        const Vec<2> n(-std::sin(g), std::cos(g));
-        for (std::size_t i = 0; i < x.size(); ++i) proj[i] = {(x[i] - centre).dot(n), w[i]};
-        std::sort(proj.begin(), proj.end());
-        return detail::best_strip(proj, opt.band_width, total, detail::StripShare(half.x(), half.y(), n));
-    };
-    const double deg = std::numbers::pi / 180.0, axis = opt.axis_deg * deg;
-    const int steps = static_cast<int>(std::ceil(180.0 / opt.coarse_step_deg));
-    double g_best = axis;
-    detail::Strip best;
-    for (int k = 0; k < steps; ++k) {
-        const double g = axis + std::numbers::pi * k / steps;
-        const auto s = strip_at(g);
-        if (s.excess > best.excess) best = s, g_best = g;
-    }
-    double offset = best.lo + 0.5 * opt.band_width;  // the strip's centre line
-
-    for (int pass = 0; pass < opt.refine_passes; ++pass) {
-        const Vec<2> n(-std::sin(g_best), std::cos(g_best));
-        double sw = 0.0;
-        Vec<2> mean = Vec<2>::Zero();
-        for (std::size_t i = 0; i < x.size(); ++i)
-            if (std::abs((x[i] - centre).dot(n) - offset) <= 0.5 * opt.band_width) sw += w[i], mean += w[i] * x[i];
-        if (sw == 0.0) break;
-        mean /= sw;
-        double cxx = 0.0, cyy = 0.0, cxy = 0.0;
-        for (std::size_t i = 0; i < x.size(); ++i) {
-            if (std::abs((x[i] - centre).dot(n) - offset) > 0.5 * opt.band_width) continue;
-            const Vec<2> d = x[i] - mean;
-            cxx += w[i] * d.x() * d.x(), cyy += w[i] * d.y() * d.y(), cxy += w[i] * d.x() * d.y();
-        }
-        if (cxx + cyy == 0.0) break;  // a single point: no direction to fit
-        g_best = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);
-        offset = (mean - centre).dot(Vec<2>(-std::sin(g_best), std::cos(g_best)));
-    }
+    const auto line = detail::refine_band(pts, centre, detail::coarse_band(pts, centre, half, opt), opt);
+    const double g_best = line.g, offset = line.offset, total = pts.total;
 
     // The final strip, centred on the band line.
     const Vec<2> n(-std::sin(g_best), std::cos(g_best));
     double inside = 0.0;
     for (std::size_t i = 0; i < x.size(); ++i)
-        if (std::abs((x[i] - centre).dot(n) - offset) <= 0.5 * opt.band_width) inside += w[i];
+        if (std::abs((x[i] - centre).dot(n) - offset) <= 0.5 * opt.band_width) inside += pts.w[i];
     const double q = detail::StripShare(half.x(), half.y(), n)(offset - 0.5 * opt.band_width,
                                                                offset + 0.5 * opt.band_width);
     const double excess = inside - total * q;
+    const double deg = std::numbers::pi / 180.0;
     r.angle_deg = detail::fold_180(g_best / deg - opt.axis_deg);
     r.normal_deg = detail::fold_180(r.angle_deg + 90.0);
     r.score = excess / total;
     r.band_fraction = inside / total;
     r.expected_fraction = q;
-    const double sd = std::sqrt(total_sq * q * (1.0 - q));
+    const double sd = std::sqrt(pts.total_sq * q * (1.0 - q));
     r.significance = sd > 0.0 ? excess / sd : 0.0;
     r.offset = offset;
     return r;
