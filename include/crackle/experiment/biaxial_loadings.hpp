@@ -98,12 +98,15 @@ public:
         if (axis_ == protocol::Edges<M>::shear_axis) edges_.drive_shear(speed_);
         else edges_.drive_normal(speed_);
     }
-    std::vector<double> saved_state() const override {
-        return {active_ ? 1.0 : 0.0, speed_, edge_stiffness_, static_cast<double>(since_)};
-    }
-    void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 4) throw InvalidArgument(fmt::format("{}: checkpoint state of {} values, not 4", name_, v.size()));
-        active_ = v[0] != 0.0, speed_ = v[1], edge_stiffness_ = v[2], since_ = static_cast<std::int64_t>(v[3]);
+    struct SavedState {
+        bool active;
+        double speed, edge_stiffness;
+        std::int64_t since;  // steps since the stiffness was summed
+    };
+    void save_state(io::ByteWriter& out) const override { out.put(SavedState{active_, speed_, edge_stiffness_, since_}); }
+    void restore_state(io::ByteReader& in) override {
+        const auto s = in.take<SavedState>();
+        active_ = s.active, speed_ = s.speed, edge_stiffness_ = s.edge_stiffness, since_ = s.since;
     }
     void columns(const M&, protocol::RecordRow& row) const override { row.add(column_, speed_); }
     double edge_stiffness() const { return edge_stiffness_; }  // N/m, the per-step form's k (0 before it starts)
@@ -204,10 +207,14 @@ public:
         set_speed_(speed_ * static_cast<double>(step_) / static_cast<double>(ramp_));
     }
     void columns(const M&, protocol::RecordRow&) const override {}
-    std::vector<double> saved_state() const override { return {active_ ? 1.0 : 0.0, static_cast<double>(step_)}; }
-    void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 2) throw InvalidArgument(fmt::format("soft start: checkpoint state of {} values, not 2", v.size()));
-        active_ = v[0] != 0.0, step_ = static_cast<std::int64_t>(v[1]);  // the drive's speed is its own state
+    struct SavedState {
+        bool active;
+        std::int64_t step;
+    };
+    void save_state(io::ByteWriter& out) const override { out.put(SavedState{active_, step_}); }
+    void restore_state(io::ByteReader& in) override {
+        const auto s = in.take<SavedState>();
+        active_ = s.active, step_ = s.step;  // the drive's speed is its own state
     }
 
 private:

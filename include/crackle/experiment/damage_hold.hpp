@@ -95,19 +95,19 @@ public:
         row.add("boundary_velocity_m_s", speed());
         row.add("holding", holding_ ? 1.0 : 0.0);
     }
-    std::vector<double> saved_state() const override {
-        return {holding_ ? 1.0 : 0.0, static_cast<double>(last_break_), static_cast<double>(hold_start_),
-                static_cast<double>(n_), static_cast<double>(seen_), static_cast<double>(st_.holds),
-                static_cast<double>(st_.forced_resumes), static_cast<double>(st_.held_steps)};
+    struct SavedState {
+        bool holding;
+        std::int64_t last_break, hold_start, checks;  // checks: steps counted toward the next check
+        std::size_t seen;                              // events read
+        DamageHoldState st;
+    };
+    void save_state(io::ByteWriter& out) const override {
+        out.put(SavedState{holding_, last_break_, hold_start_, n_, seen_, st_});
     }
-    void restore_saved_state(const std::vector<double>& s) override {
-        if (s.size() != 8) throw InvalidArgument("DamageHold: checkpoint state has the wrong size");
-        holding_ = s[0] != 0.0;
-        last_break_ = static_cast<std::int64_t>(s[1]);
-        hold_start_ = static_cast<std::int64_t>(s[2]);
-        n_ = static_cast<std::int64_t>(s[3]);
-        seen_ = static_cast<std::size_t>(s[4]);
-        st_ = {static_cast<std::int64_t>(s[5]), static_cast<std::int64_t>(s[6]), static_cast<std::int64_t>(s[7])};
+    void restore_state(io::ByteReader& in) override {
+        const auto s = in.take<SavedState>();
+        holding_ = s.holding, last_break_ = s.last_break, hold_start_ = s.hold_start, n_ = s.checks, seen_ = s.seen;
+        st_ = s.st;
         set_(speed());
     }
 

@@ -41,11 +41,8 @@ class StrainOrigin : public protocol::Loading<M> {
 public:
     std::shared_ptr<double> value = std::make_shared<double>(0.0);
     void columns(const M&, protocol::RecordRow&) const override {}
-    std::vector<double> saved_state() const override { return {*value}; }
-    void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 1) throw InvalidArgument(fmt::format("strain origin: checkpoint state of {} values, not 1", v.size()));
-        *value = v[0];
-    }
+    void save_state(io::ByteWriter& out) const override { out.put(*value); }
+    void restore_state(io::ByteReader& in) override { in.get(*value); }
 };
 }  // namespace detail
 

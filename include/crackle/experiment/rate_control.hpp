@@ -73,14 +73,15 @@ public:
     }
     void columns(const M&, protocol::RecordRow& row) const override { row.add("boundary_velocity_m_s", speed()); }
     // For checkpoints: the check phase, the events read and the switch (counts far below 2^53).
-    std::vector<double> saved_state() const override {
-        return {static_cast<double>(n_), static_cast<double>(seen_), sw_.switched ? 1.0 : 0.0,
-                static_cast<double>(sw_.step), sw_.strain, sw_.by_damage ? 1.0 : 0.0};
-    }
-    void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 6) throw InvalidArgument(fmt::format("rate control: checkpoint state of {} values, not 6", v.size()));
-        n_ = static_cast<std::int64_t>(v[0]), seen_ = static_cast<std::size_t>(v[1]);
-        sw_ = {v[2] != 0.0, static_cast<std::int64_t>(v[3]), v[4], v[5] != 0.0};  // the drive's speed is its own state
+    struct SavedState {
+        std::int64_t checks;  // steps counted toward the next check
+        std::size_t seen;     // events read
+        RateSwitch sw;
+    };
+    void save_state(io::ByteWriter& out) const override { out.put(SavedState{n_, seen_, sw_}); }
+    void restore_state(io::ByteReader& in) override {
+        const auto s = in.take<SavedState>();
+        n_ = s.checks, seen_ = s.seen, sw_ = s.sw;  // the drive's speed is its own state
     }
 
 private:

@@ -52,25 +52,23 @@ public:
         }
     }
     void columns(const M&, protocol::RecordRow&) const override {}
-    // How many fired, then each trigger's (strain, at_strain, step, time); steps are far below 2^53.
-    std::vector<double> saved_state() const override {
-        std::vector<double> v{static_cast<double>(next_)};
-        for (const auto& t : triggers_) v.insert(v.end(), {t.strain, t.at_strain, static_cast<double>(t.step), t.time});
-        return v;
+    // For checkpoints: how many fired, and every trigger as it stands.
+    void save_state(io::ByteWriter& out) const override {
+        out.put(static_cast<std::uint64_t>(next_));
+        out.put(triggers_);
     }
-    void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 1 + 4 * triggers_.size() || !(v[0] >= 0.0 && v[0] <= static_cast<double>(triggers_.size())))
-            throw InvalidArgument(fmt::format("{}: a checkpoint of {} values for {} triggers: resume with the options "
-                                              "the run started with", what_, v.size(), triggers_.size()));
+    void restore_state(io::ByteReader& in) override {
+        const auto fired = in.take<std::uint64_t>();
+        const auto saved = in.take<std::vector<Trigger>>();
+        if (saved.size() != triggers_.size() || fired > saved.size())
+            throw InvalidArgument(fmt::format("{}: a checkpoint of {} triggers ({} fired) for {}: resume with the options "
+                                              "the run started with", what_, saved.size(), fired, triggers_.size()));
         for (std::size_t k = 0; k < triggers_.size(); ++k)
-            if (v[1 + 4 * k] != triggers_[k].strain)
+            if (saved[k].strain != triggers_[k].strain)
                 throw InvalidArgument(fmt::format("{}: the checkpoint's trigger {} is at strain {}, this run's at {}",
-                                                  what_, k, v[1 + 4 * k], triggers_[k].strain));
-        next_ = static_cast<std::size_t>(v[0]);
-        for (std::size_t k = 0; k < triggers_.size(); ++k) {
-            auto& t = triggers_[k];
-            t.at_strain = v[2 + 4 * k], t.step = static_cast<std::int64_t>(v[3 + 4 * k]), t.time = v[4 + 4 * k];
-        }
+                                                  what_, k, saved[k].strain, triggers_[k].strain));
+        next_ = static_cast<std::size_t>(fired);
+        triggers_ = saved;
         if (on_restored_)
             for (std::size_t k = 0; k < next_; ++k) on_restored_(triggers_[k]);
     }

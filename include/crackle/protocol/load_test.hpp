@@ -122,7 +122,7 @@ private:
 
     void save() {
         io::ByteWriter out;
-        out.tag("load_test/3");  // 2: stage results carry the per-step peak; 3: run settings
+        out.tag("load_test/4");  // 2: stage results carry the per-step peak; 3: run settings; 4: loadings' named states
         out.put(opt_.label);
         out.put(static_cast<std::uint64_t>(settings_.size()));
         for (const auto& s : settings_) out.put(s.name), out.put(s.value);
@@ -135,7 +135,7 @@ private:
         out.put(static_cast<std::uint64_t>(res_.stages.size()));
         for (const auto& r : res_.stages) put_stage(out, r);
         put_records(out, res_.records);
-        for (const auto* l : loadings_) out.put(l->saved_state());
+        for (const auto* l : loadings_) out.tag("loading"), l->save_state(out);
         model_.save_state(out);
         io::write_checkpoint(ck_.file, out);
         ++res_.checkpoints_written;
@@ -146,7 +146,7 @@ private:
         const auto refuse = [&](std::string_view what) {
             throw io::CheckpointError(fmt::format("{}: {}; resume with the options the run started with", in.source(), what));
         };
-        in.expect_tag("load_test/3");
+        in.expect_tag("load_test/4");
         if (const auto l = in.take<std::string>(); l != opt_.label) refuse(fmt::format("written by load test '{}'", l));
         check_settings(in, settings_, refuse);
         if (in.take<std::uint64_t>() != stages_.size()) refuse("another number of stages");
@@ -161,7 +161,7 @@ private:
         res_.stages.resize(static_cast<std::size_t>(in.take<std::uint64_t>()));
         for (auto& r : res_.stages) get_stage(in, r);
         get_records(in, res_.records);
-        for (auto* l : loadings_) l->restore_saved_state(in.take<std::vector<double>>());
+        for (auto* l : loadings_) in.expect_tag("loading"), l->restore_state(in);
         model_.restore_state(in);
         in.expect_end();
         if (res_.records.empty() || at_.every < 1) refuse("no records or no record cadence in it");

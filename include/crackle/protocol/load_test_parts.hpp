@@ -2,6 +2,7 @@
 // What a load test is made of and what it returns: loadings (drive the boundary, add record
 // columns), stages with their monitor and stop rule, options, progress reports and results.
 // The loop that runs them is protocol/load_test.hpp.
+#include "crackle/io/checkpoint.hpp"
 #include "crackle/protocol/load_test_common.hpp"
 #include "crackle/protocol/load_test_state.hpp"
 #include "crackle/protocol/record_table.hpp"
@@ -23,10 +24,12 @@ public:
     virtual ~Loading() = default;
     virtual void before_step(M&) {}
     virtual void columns(const M& model, RecordRow& row) const = 0;
-    // What the loading changes as it runs (not what its constructor derives from the
-    // scene), for checkpoints; empty when it changes nothing.
-    virtual std::vector<double> saved_state() const { return {}; }
-    virtual void restore_saved_state(const std::vector<double>&) {}
+    // What the loading changes as it runs (not what its constructor derives from the scene),
+    // for checkpoints: a named struct of its own, written and read whole (the load test frames
+    // each loading's part, so one that reads more or less than it wrote is caught); nothing
+    // when it changes nothing.
+    virtual void save_state(io::ByteWriter&) const {}
+    virtual void restore_state(io::ByteReader&) {}
 
 protected:
     Loading() = default;

@@ -118,15 +118,20 @@ public:
                 }
     }
 
-    std::vector<double> saved_state() const override {
-        return {static_cast<double>(control_[0]), static_cast<double>(control_[1]), speed_[0], speed_[1],
-                static_cast<double>(dropped_)};
+    // For checkpoints: each direction's control and speed, and the holds dropped.
+    struct SavedState {
+        EdgeControl control[2];
+        double speed[2];
+        std::size_t dropped;
+    };
+    void save_state(io::ByteWriter& out) const override {
+        out.put(SavedState{{control_[0], control_[1]}, {speed_[0], speed_[1]}, dropped_});
     }
-    void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 5) throw InvalidArgument(fmt::format("Edges: checkpoint state of {} values, not 5", v.size()));
-        control_[0] = static_cast<EdgeControl>(v[0]), control_[1] = static_cast<EdgeControl>(v[1]);
-        speed_[0] = v[2], speed_[1] = v[3];
-        dropped_ = static_cast<std::size_t>(v[4]);
+    void restore_state(io::ByteReader& in) override {
+        const auto s = in.take<SavedState>();
+        control_[0] = s.control[0], control_[1] = s.control[1];
+        speed_[0] = s.speed[0], speed_[1] = s.speed[1];
+        dropped_ = s.dropped;
     }
 
     void columns(const M&, RecordRow& row) const override {

@@ -47,10 +47,13 @@ public:
         this->set_wall_speed(speed_);
     }
 
-    std::vector<double> saved_state() const override { return {servo_.target_stress, speed_}; }
-    void restore_saved_state(const std::vector<double>& v) override {
-        if (v.size() != 2) throw InvalidArgument(fmt::format("servo: checkpoint state of {} values, not 2", v.size()));
-        servo_.target_stress = v[0], speed_ = v[1];
+    struct SavedState {
+        double target_stress, speed;
+    };
+    void save_state(io::ByteWriter& out) const override { out.put(SavedState{servo_.target_stress, speed_}); }
+    void restore_state(io::ByteReader& in) override {
+        const auto s = in.take<SavedState>();
+        servo_.target_stress = s.target_stress, speed_ = s.speed;
     }
 
     void columns(const M& model, RecordRow& row) const override {
