@@ -1,6 +1,8 @@
 // A loading path is a value (experiment/loading_path.hpp): a path the library does not name is
 // one function here, run by the same runner as the paper's paths (experiment/biaxial.hpp), on
-// the bonded hexagonal test lattice. A malformed path is refused by name before anything runs.
+// the bonded hexagonal test lattice; stopped and resumed from its checkpoint it ends as a run
+// never stopped. A malformed path is refused by name before anything runs.
+#include "test_out.hpp"
 #include "test_support.hpp"
 
 #include "crackle/experiment/biaxial.hpp"
@@ -8,6 +10,7 @@
 
 #include <doctest/doctest.h>
 
+#include <csignal>
 #include <string>
 
 using namespace crackle;
@@ -68,6 +71,41 @@ TEST_CASE("loading path: the named paths are values run by the same runner") {
     CHECK(value.strength == named.strength);
     CHECK(value.steps == named.steps);
     CHECK(value.records.size() == named.records.size());
+}
+
+namespace {
+volatile std::sig_atomic_t stop_requested = 0;
+}
+
+TEST_CASE("loading path: stopped in its last load and resumed, a path ends as a run never stopped") {
+    const auto dir = test::fresh_test_dir("loading_path_resume");
+    const auto path = stretch_then_shear(10e6);
+    auto fresh_model = test::breakable_hex_lattice();
+    const auto fresh = run_loading_path(fresh_model, path, fast());
+
+    BiaxialTest t = fast();
+    t.checkpoint = {.every = 97, .file = dir / "checkpoint.bin", .stop_flag = &stop_requested};
+    t.on_progress = [](const protocol::LoadProgress& p) {
+        if (p.stage == "stretch_then_shear" && p.step > 50) stop_requested = 1;
+    };
+    stop_requested = 0;
+    auto first_model = test::breakable_hex_lattice();
+    const auto first = run_loading_path(first_model, path, t);
+    REQUIRE(first.interrupted);
+
+    stop_requested = 0;
+    t.on_progress = {};
+    t.checkpoint.resume_from = t.checkpoint.file;
+    auto resumed_model = test::breakable_hex_lattice();  // built as at the start; the checkpoint replaces its state
+    const auto resumed = run_loading_path(resumed_model, path, t);
+    CHECK(resumed.resumed_from_step > 0);
+    CHECK(resumed.strength == fresh.strength);
+    CHECK(resumed.peak_step == fresh.peak_step);
+    CHECK(resumed.steps == fresh.steps);
+    REQUIRE(resumed.records.size() == fresh.records.size());
+    std::size_t rows_differing = 0;
+    for (std::size_t i = 0; i < fresh.records.size(); ++i) rows_differing += resumed.records.row(i) != fresh.records.row(i);
+    CHECK(rows_differing == 0);
 }
 
 TEST_CASE("loading path: a malformed path is refused by name") {
