@@ -10,13 +10,13 @@
 //   auto q = experiment::run_loading_path(rve.model, my_path(), t);  // any path; t's rate, step, servos
 //
 // The runner owns the boundary: the packing walls back away at the loading speed, are removed
-// and the RVE is relaxed to rest first (wall_release.hpp). Rate as strain per wave transit over the loaded length (edge separation, or platen
-// gap): c = sqrt(wave_modulus / rho), rho the mean density of the discs, each edge or platen
-// moving at 0.5 x rate x length. dt = dt_factor x critical (density scaling above 0.8).
-// Damage counts (at the peak, at the end, and per record: DamageColumns' columns) and the crack
-// band cover the events since loading began; the band is fitted
-// (measure/crack_angle.hpp) to the cracks (matrix cracks, debonds, fibre breaks; not interface
-// yields) up to final failure, angles counterclockwise from +x (the sigma22 axis).
+// and the RVE is relaxed to rest first (wall_release.hpp). Rate as strain per wave transit over
+// the loaded length (edge separation, or platen gap): c = sqrt(wave_modulus / rho), rho the mean
+// density of the discs, each edge or platen moving at 0.5 x rate x length. dt = dt_factor x
+// critical (density scaling above 0.8). Damage counts (at the peak, at the end, and per record:
+// DamageColumns' columns) and the crack band cover the events since loading began; the band is
+// fitted (measure/crack_angle.hpp) to the cracks (matrix cracks, debonds, fibre breaks; not
+// interface yields) up to final failure, angles counterclockwise from +x (the sigma22 axis).
 // Checkpoints (`checkpoint`) as the transverse test's: the state after the release once, the
 // load test's every `every` steps (experiment/start_state.hpp); a resumed run ends as one never
 // stopped. A stop request ends the run with `interrupted` and no strength. The records are read
@@ -116,7 +116,8 @@ BiaxialResult run_loading_path(M& model, const LoadingPath& path, const BiaxialT
     const auto mine = events_since(model, damage.first_event());
     r.at_peak = count_damage<M>(mine, r.peak_step);
     r.at_end = count_damage<M>(mine);
-    const auto band = crack_band<M>(mine, all_steps, {.band_width = opt.band_width > 0.0 ? opt.band_width : 2.0 * scale.mean_radius}, false);
+    const double band_width = opt.band_width > 0.0 ? opt.band_width : 2.0 * scale.mean_radius;
+    const auto band = crack_band<M>(mine, all_steps, {.band_width = band_width}, false);
     r.band = band.band, r.band_events = band.events;
     r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;

@@ -83,7 +83,8 @@ public:
                 model, protocol::PlatenOptions{.axis = 0, .label = "servo"},
                 protocol::ServoOptions{.target_stress = path.platen_target, .alpha = opt.servo_alpha,
                                        .max_speed = opt.servo_speed_factor * v});
-        const auto ray = std::find_if(path.stages.begin(), path.stages.end(), [](const auto& s) { return s.ray != RayServo::none; });
+        const auto ray =
+            std::find_if(path.stages.begin(), path.stages.end(), [](const auto& s) { return s.ray != RayServo::none; });
         const double ray_speed = opt.ratio_servo_speed_factor * v;
         auto s22 = [this] { return sigma22(); };
         if (ray != path.stages.end() && ray->ray == RayServo::normal_follows)
