@@ -97,10 +97,7 @@ struct TransverseTest {
     double release_per_transit = 1e-4;          // packing walls back away at this rate (same c)
     double relax_ratio = 1e-3;                  // after the walls are removed
     long relax_max_steps = 20000;
-    // Records up to the default max_strain (0.05 compression, 0.08 shear): a fixed strain step
-    // between records, so another max_strain gives a longer or shorter curve at the same
-    // resolution, not a coarser one (E and nu are fitted to the records).
-    std::int64_t records = 600;
+    std::int64_t records = 600;  // up to the default max_strain: the same strain step at any max_strain
     double step_limit = 5e8;
     double band_width = 0.0;                    // m, of the crack band; 0: two mean radii
     std::filesystem::path csv{};                // the record table as it is written
@@ -221,8 +218,7 @@ protocol::LoadTestOptions transverse_load_options(const TransverseTest<M>& opt, 
     protocol::LoadTestOptions lo;
     lo.label = label;
     const double default_max_strain = opt.kind == TransverseKind::compression ? 0.05 : 0.08;
-    lo.records_per_stage = std::max<std::int64_t>(
-        10, std::llround(static_cast<double>(opt.records) * max_strain / default_max_strain));
+    lo.records_per_stage = std::max<std::int64_t>(10, std::llround(static_cast<double>(opt.records) * max_strain / default_max_strain));
     lo.step_limit = opt.step_limit;
     lo.csv = opt.csv;
     // Progress shows the boundary's stress, not the stop rule's (zero before arm_strain).
