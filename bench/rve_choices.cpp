@@ -269,6 +269,8 @@ int main(int argc, char** argv) {
     app.add_flag("--list", list, "list the variants and exit");
     CLI11_PARSE(app, argc, argv);
     try {
+        for (const auto& [name, v] : {std::pair{"--platen-speed", platen_speed}, std::pair{"--dt-seconds", dt_seconds}})
+            if (!(std::isfinite(v) && v >= 0.0)) throw_invalid(name, v, "must be a finite number >= 0 (0: not used)");
         const auto variants = all_variants();
         if (list) {
             for (const auto& v : variants) std::printf("%-18s %s\n", v.name.c_str(), v.what.c_str());
